@@ -1,0 +1,1 @@
+# The railstab CLI (filled in by the service work).

@@ -1,0 +1,1 @@
+# gRPC service layer (filled in by the service work).

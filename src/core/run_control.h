@@ -1,0 +1,29 @@
+// What a long computation reports to whoever started it, and how it is asked
+// to stop. The library knows no transport: the job runner adapts these
+// callbacks to events. All callbacks are optional and are called on the
+// computing thread; they must not block for long.
+#pragma once
+
+#include <atomic>
+#include <functional>
+
+namespace railstab {
+
+struct RunControl {
+  // Fraction done in [0, 1].
+  std::function<void(double fraction)> on_progress;
+  // Set by another thread to ask the run to stop; the run throws Cancelled
+  // at its next check (at least every few milliseconds of work).
+  const std::atomic<bool>* cancel = nullptr;
+
+  bool CancelRequested() const {
+    return cancel != nullptr && cancel->load(std::memory_order_relaxed);
+  }
+  void ReportProgress(double fraction) const {
+    if (on_progress) on_progress(fraction);
+  }
+  // Throws Cancelled if a stop was requested.
+  void ThrowIfCancelled() const;
+};
+
+}  // namespace railstab
