@@ -2,6 +2,7 @@
 // with the full field path and the allowed range.
 #pragma once
 
+#include <string>
 #include <string_view>
 
 namespace railstab {

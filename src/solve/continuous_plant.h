@@ -1,0 +1,46 @@
+// The bogie with its actuator path as one continuous linear system
+// (spec/linear-bogie.md §2, §5):
+//
+//   q' = A q + B_e e + B_v e' + B_c F_c
+//   F_t = C_f q + D_f F_c      force of each actuator on the frame, N
+//   F_a = C_a q + D_a F_c      coil force, N (INERTIAL only)
+//   z   = C_z q                stroke, m (INERTIAL only)
+//
+// e = [e_1, e_2] track alignment at the wheelsets (m), F_c = [front, rear]
+// commanded actuator forces (N). State order q = [x, x'] (12) for IDEAL, and
+// q = [x, x', z_front, z_rear, z_front', z_rear'] (16) for INERTIAL, where z
+// is the moving mass's displacement relative to its mount on the frame (same
+// positive direction as y_f).
+//
+// INERTIAL (paper eqs. 3-8): m_p (z'' + y_m'') + c_p z' + k_p z = F_a with the
+// mount y_m = y_f +- l_m psi_f; the force on the frame is
+// F_t = c_p z' + k_p z - F_a and the inner loop F_a = -h_f (F_c - F_t), solved
+// for F_a:  F_t = (c_p z' + k_p z + h_f F_c) / (1 + h_f). The y_m'' coupling is
+// kept in full.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "control/controller_config.h"
+#include "model/linear_bogie.h"
+
+namespace railstab {
+
+struct ContinuousPlant {
+  int n = 12;
+  bool inertial = false;
+  Eigen::MatrixXd A, B_e, B_v, B_c;
+  Eigen::MatrixXd C_f, D_f;  // 2 x n, 2 x 2
+  Eigen::MatrixXd C_a, D_a;  // coil force; zero rows for IDEAL
+  Eigen::MatrixXd C_z;       // stroke; zero rows for IDEAL
+
+  // Frame lateral displacement and yaw are q(4) and q(5) in both layouts.
+  static constexpr int kFrameLateral = 4;
+  static constexpr int kFrameYaw = 5;
+};
+
+// IDEAL actuators: F_t = F_c, no actuator states. This is also the bare
+// ("passive") bogie when F_c = 0.
+ContinuousPlant MakePlant(const LinearBogie& bogie, const ActuatorConfig& actuator);
+
+}  // namespace railstab
