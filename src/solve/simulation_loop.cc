@@ -52,10 +52,15 @@ class CommandPath {
     }
   }
 
-  // Computes u_k from the frame at t_k; returns {u_{k-d}, u_{k-d-1}}.
+  struct Commands {
+    Eigen::Vector2d computed;  // u_k, from the frame at t_k
+    Eigen::Vector2d newer;     // u_{k-d}
+    Eigen::Vector2d older;     // u_{k-d-1}
+  };
+
   template <class Vec>
-  std::pair<Eigen::Vector2d, Eigen::Vector2d> Step(std::size_t k, const Vec& q) {
-    if (!lateral_) return {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  Commands Step(std::size_t k, const Vec& q) {
+    if (!lateral_) return {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
     const double out_lat = lateral_->Update(-scale_y_ * q(ContinuousPlant::kFrameLateral));
     const double out_yaw = yaw_->Update(-scale_psi_ * q(ContinuousPlant::kFrameYaw));
     const std::size_t size = ring_.size();
@@ -63,7 +68,7 @@ class CommandPath {
     auto at = [&](std::size_t lag) -> Eigen::Vector2d {
       return k >= lag ? ring_[(k - lag) % size] : Eigen::Vector2d::Zero();
     };
-    return {at(delay_), at(delay_ + 1)};
+    return {ring_[k % size], at(delay_), at(delay_ + 1)};
   }
 
  private:
@@ -97,12 +102,12 @@ void Loop(const LoopSetup& s, const RunControl* control, Record&& record) {
   const auto& e1 = *s.track1;
   const auto& e2 = *s.track2;
   for (std::size_t k = 0; k <= s.steps; ++k) {
-    const auto [u_new, u_old] = commands.Step(k, q);
+    const auto u = commands.Step(k, q);
     // The command acting just after t_k: the older one while the split
     // interval's first part runs.
-    record(k, q, split ? u_old : u_new);
+    record(k, q, split ? u.older : u.newer, u.computed);
     if (k == s.steps) break;
-    v << q, e1[k], e2[k], e1[k + 1], e2[k + 1], u_new, u_old;
+    v << q, e1[k], e2[k], e1[k + 1], e2[k + 1], u.newer, u.older;
     q.noalias() = stepper.W * v;
     if (control != nullptr && (k & 4095) == 4095) {
       control->ThrowIfCancelled();
@@ -167,13 +172,14 @@ LinearSimulationResult RunSimulationLoop(const LoopSetup& s, bool keep_series,
     for (auto& col : series.values) col.reserve(s.steps + 1);
   }
   std::vector<double> row(channels);
-  Dispatch(s, &control, [&](std::size_t k, const auto& q, const Eigen::Vector2d& u) {
+  Dispatch(s, &control, [&](std::size_t k, const auto& q, const Eigen::Vector2d& u,
+                            const Eigen::Vector2d& computed) {
     for (int i = 0; i < 6; ++i) row[i] = q(i);
     const Eigen::Vector2d ft = p.C_f * q + p.D_f * u;
     row[6] = ft(0);
     row[7] = ft(1);
-    row[8] = u(0);
-    row[9] = u(1);
+    row[8] = computed(0);
+    row[9] = computed(1);
     row[10] = (*s.track1)[k];
     row[11] = (*s.track2)[k];
     if (p.inertial) {
@@ -220,7 +226,8 @@ LinearSimulationResult RunSimulationLoop(const LoopSetup& s, bool keep_series,
 
 std::array<double, 2> RunObjectiveLoop(const LoopSetup& s) {
   MeanVariance yf, psif;
-  Dispatch(s, nullptr, [&](std::size_t k, const auto& q, const Eigen::Vector2d&) {
+  Dispatch(s, nullptr, [&](std::size_t k, const auto& q, const Eigen::Vector2d&,
+                           const Eigen::Vector2d&) {
     if (k < s.settle_index) return;
     yf.Add(q(ContinuousPlant::kFrameLateral));
     psif.Add(q(ContinuousPlant::kFrameYaw));
