@@ -45,7 +45,7 @@ struct LinearSimulationConfig {
 
 // Limits the server enforces on a single run (ResourceExhausted beyond them).
 struct SimulationLimits {
-  std::size_t max_samples = 20'000'000;
+  std::size_t max_samples = 2'000'000;  // 2000 s at 1 kHz
 };
 
 struct ChannelStats {
