@@ -14,6 +14,9 @@ option(RAILSTAB_BUILD_TESTS "Build the test suites" ON)
 option(RAILSTAB_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra)
+# The same seed must give the same track on every machine: no fused
+# multiply-add contraction that one compiler or CPU would do and another not.
+add_compile_options(-ffp-contract=off)
 if(RAILSTAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -77,7 +77,8 @@ class SpectralIrregularity final : public TrackIrregularity {
 class TabulatedIrregularity final : public TrackIrregularity {
  public:
   // Rows must be finite, at least two, with strictly increasing distance.
-  // Throws InvalidArgument naming `field` and the offending row.
+  // Throws InvalidArgument naming `field` and the offending row. Here and below
+  // `field` is the table's full field path (e.g. "track.file"), used verbatim.
   TabulatedIrregularity(std::vector<double> distance, std::vector<double> alignment,
                         std::string_view field = "track");
   // Parses CSV text with header "distance,alignment" (m, m).
