@@ -39,8 +39,13 @@ struct LinearAnalysisConfig {
   double frequency_max_hz = 20;
   int frequency_points = 200;
 
+  // Throws InvalidArgument naming the field under `prefix`
+  // ("linear_analysis"), or ResourceExhausted for too many speeds,
+  // frequencies or delay-line states.
   void Validate(std::string_view prefix) const;
   std::vector<double> Frequencies() const;  // Hz, the list or the range
+  // m/s: speed_min, speed_min + speed_step, ..., and speed_max itself.
+  std::vector<double> Speeds() const;
 };
 
 struct EigenvalueRow {
@@ -67,6 +72,9 @@ struct LinearAnalysisResult {
   std::optional<double> critical_speed_passive;     // m/s
   std::optional<double> critical_speed_controlled;  // m/s
   double least_damping_passive = 0;  // at `speed`
+  // What the numbers mean where they need a caveat (a range that starts
+  // unstable, eigenvalues left out); docs/analysis.md.
+  std::vector<std::string> notes;
 };
 
 LinearAnalysisResult AnalyseLinear(const LinearAnalysisConfig& config,
