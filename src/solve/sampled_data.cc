@@ -137,8 +137,41 @@ ClosedLoop MakeClosedLoop(const ContinuousPlant& p, const DiscretePlant& d,
   return cl;
 }
 
+Eigen::MatrixXd BalanceMatrix(Eigen::MatrixXd A) {
+  const Eigen::Index n = A.rows();
+  for (bool converged = false; !converged;) {
+    converged = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double c = A.col(i).cwiseAbs().sum() - std::abs(A(i, i));
+      const double r = A.row(i).cwiseAbs().sum() - std::abs(A(i, i));
+      if (c == 0 || r == 0) continue;
+      double f = 1, cs = c, rs = r;
+      while (cs < rs / 2) {
+        cs *= 2;
+        rs /= 2;
+        f *= 2;
+      }
+      while (cs >= rs * 2) {
+        cs /= 2;
+        rs *= 2;
+        f /= 2;
+      }
+      if (cs + rs < 0.95 * (c + r)) {
+        converged = false;
+        A.col(i) *= f;
+        A.row(i) /= f;
+      }
+    }
+  }
+  return A;
+}
+
 ClassifiedEigenvalues ClassifyEigenvalues(const Eigen::MatrixXd& A, int structural) {
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(A, /*computeEigenvectors=*/false);
+  // The closed loop mixes states in m and rad with delay-line states in N:
+  // its entries span about 1e-10 to 5e7, and Eigen's solver does not balance.
+  // Unbalanced, about 15 % of random PID candidates on the paper case got the
+  // wrong verdict (checked against balanced long-double eigenvalues).
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(BalanceMatrix(A), /*computeEigenvectors=*/false);
   ClassifiedEigenvalues c;
   c.z = solver.eigenvalues();
   const int n = static_cast<int>(c.z.size());

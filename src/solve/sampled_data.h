@@ -54,7 +54,12 @@ ClosedLoop MakeClosedLoop(const ContinuousPlant& plant, const DiscretePlant& dis
 //   F_front = F_y / 2 + M / (2 l_m),  F_rear = F_y / 2 - M / (2 l_m).
 Eigen::Matrix2d AllocationMatrix(double lever_arm);
 
-// Eigenvalues z of a sampled-data loop with up to `structural` of them, those
+// D^-1 A D with D a power-of-two diagonal that equalises row and column norms
+// (Parlett-Reinsch balancing; exact, since the scaling is by powers of two).
+Eigen::MatrixXd BalanceMatrix(Eigen::MatrixXd A);
+
+// Eigenvalues z of a sampled-data loop, computed on the balanced matrix, with
+// up to `structural` of them, those
 // within 1e-6 of z = 1, flagged as structural modes (an integrator driving an
 // inertial actuator: the bogie never feels it, spec §6).
 struct ClassifiedEigenvalues {
