@@ -1,0 +1,135 @@
+// Paper-scale PID optimisation timings (issue 4) and the NSGA-II bookkeeping
+// that sits around the evaluations. A plain timing program:
+//
+//   optimisation_bench overhead                       pagmo nsga2 vs own step
+//   optimisation_bench run MODE POP GEN THREADS       MODE = time | spectral
+//
+// e.g. `optimisation_bench run time 2000 100 2`. Prints wall time,
+// evaluations per second and per second per thread; the machine load is
+// printed alongside (figures are only comparable at similar load).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <pagmo/algorithms/nsga2.hpp>
+#include <pagmo/population.hpp>
+#include <pagmo/problem.hpp>
+#include <pagmo/utils/multi_objective.hpp>
+
+#include "optimise/nondominated_sort.h"
+#include "optimise/pid_optimisation.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string Load() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+// A two-objective problem that costs nothing to evaluate (ZDT1-like, 3 vars).
+struct FreeProblem {
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
+    const double g = 1 + 4.5 * (x[1] + x[2]);
+    return {x[0], g * (1 - std::sqrt(x[0] / g))};
+  }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
+    return {{0, 0, 0}, {1, 1, 1}};
+  }
+  pagmo::vector_double::size_type get_nobj() const { return 2; }
+};
+
+void Overhead() {
+  const int n = 2000;
+  pagmo::population pop(pagmo::problem(FreeProblem{}), n, 1);
+  pagmo::algorithm algo(pagmo::nsga2(1, 0.95, 10, 0.01, 50, 1));
+  const int gens = 10;
+  auto t = Clock::now();
+  for (int g = 0; g < gens; ++g) pop = algo.evolve(pop);
+  std::printf("pagmo::nsga2 gen=1 evolve, population %d, free problem: %.4f s/generation\n", n,
+              Since(t) / gens);
+
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<pagmo::vector_double> pts(2 * n);
+  std::vector<railstab::Objectives2> mine(2 * n);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double a = u(rng), b = u(rng);
+    pts[i] = {a, 1 - std::sqrt(a) + 0.5 * b};
+    mine[i] = {pts[i][0], pts[i][1]};
+  }
+  t = Clock::now();
+  for (int k = 0; k < 3; ++k) pagmo::fast_non_dominated_sorting(pts);
+  std::printf("pagmo::fast_non_dominated_sorting, %d points: %.4f s\n", 2 * n, Since(t) / 3);
+  t = Clock::now();
+  for (int k = 0; k < 3; ++k) pagmo::select_best_N_mo(pts, n);
+  std::printf("pagmo::select_best_N_mo, %d -> %d: %.4f s\n", 2 * n, n, Since(t) / 3);
+  t = Clock::now();
+  const int reps = 50;
+  for (int k = 0; k < reps; ++k) {
+    const auto best = railstab::SelectBest(mine, n);
+    std::vector<railstab::Objectives2> kept;
+    for (auto i : best) kept.push_back(mine[i]);
+    const auto s = railstab::SortNonDominated(kept);
+    (void)railstab::CrowdingDistances(kept, s);
+  }
+  std::printf("own SelectBest %d -> %d + ranking and crowding of %d: %.5f s/generation\n", 2 * n,
+              n, n, Since(t) / reps);
+}
+
+void Run(const std::string& mode, int population, int generations, int threads) {
+  railstab::OptimisationConfig c;
+  c.case_config.controller = railstab::ControllerConfig{};  // 30 ms delay, IDEAL, 8 s at 1 kHz
+  c.population = population;
+  c.generations = generations;
+  c.threads = threads;
+  c.objective_mode =
+      mode == "spectral" ? railstab::ObjectiveMode::kSpectral : railstab::ObjectiveMode::kTimeDomain;
+  std::printf("load before: %s\n", Load().c_str());
+  const auto t = Clock::now();
+  railstab::PidOptimisation o(c);
+  const double setup = Since(t);
+  while (!o.Done()) o.Step();
+  const double wall = Since(t);
+  const railstab::FinalReport r = o.Result();
+  const double rate = static_cast<double>(r.evaluations) / wall;
+  std::printf(
+      "%s %d x %d, %d thread(s): wall %.2f s (setup %.2f s), %llu evaluations, %.0f eval/s, "
+      "%.0f eval/s/thread, front %zu, hypervolume %.6g (ref %.6g m, %.6g rad)\n",
+      mode.c_str(), population, generations, threads, wall, setup,
+      static_cast<unsigned long long>(r.evaluations), rate, rate / threads, r.pareto.size(),
+      r.hypervolume, r.reference_point[0], r.reference_point[1]);
+  std::printf("exact checks %llu, screen fallbacks %llu, screen errors caught %llu\n",
+              static_cast<unsigned long long>(r.exact_checks),
+              static_cast<unsigned long long>(r.screen_fallbacks),
+              static_cast<unsigned long long>(r.screen_errors_caught));
+  if (r.has_selected) {
+    std::printf("selected kp %.3f ki %.3f kd %.3f: y_s %.4g m, phi_s %.4g rad\n", r.selected.kp,
+                r.selected.ki, r.selected.kd, r.selected.y_s, r.selected.phi_s);
+  }
+  std::printf("load after: %s\n", Load().c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string what = argc > 1 ? argv[1] : "overhead";
+  if (what == "overhead") {
+    Overhead();
+  } else if (what == "run" && argc == 6) {
+    Run(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
+  } else {
+    std::fprintf(stderr, "usage: %s overhead | run time|spectral POP GEN THREADS\n", argv[0]);
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,205 @@
+#include "optimise/stability_screen.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace railstab {
+
+namespace {
+
+using Complex = std::complex<double>;
+
+// Half-open quadrants [k 90deg, (k+1) 90deg); -1 at the origin.
+int Quadrant(Complex g) {
+  const double re = g.real(), im = g.imag();
+  if (re > 0 && im >= 0) return 0;
+  if (re <= 0 && im > 0) return 1;
+  if (re < 0 && im <= 0) return 2;
+  if (re >= 0 && im < 0) return 3;
+  return -1;
+}
+
+// A step turns by less than 60 degrees, so it crosses at most one axis and
+// the straight chord cannot pass on the wrong side of the origin.
+bool SmallTurn(Complex a, Complex b) {
+  const double dot = a.real() * b.real() + a.imag() * b.imag();
+  return dot > 0 && dot * dot > 0.25 * std::norm(a) * std::norm(b);  // cos > 1/2, no sqrt
+}
+
+double RelativeChange(Complex a, Complex b) {
+  const double scale = std::max(std::abs(a), std::abs(b));
+  return scale == 0 ? 0 : std::abs(a - b) / scale;
+}
+
+constexpr double kThetaMin = 1e-9;  // rad, first point after z = 1
+constexpr int kMaxDepth = 24;
+
+}  // namespace
+
+StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePlant& d,
+                                 const ControllerConfig& c, double lever_arm)
+    : phi_(d.Phi.cast<Complex>()),
+      g_new_(d.G_new.cast<Complex>()),
+      g_old_(d.G_old.cast<Complex>()),
+      alloc_(AllocationMatrix(lever_arm)),
+      scale_y_(c.measurement_scale_y),
+      scale_psi_(c.measurement_scale_psi),
+      T_(d.T),
+      Tf_(c.derivative_filter_time),
+      d_(d.delay.whole),
+      n_(plant.n),
+      inertial_(plant.inertial) {
+  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(d.Phi, false).eigenvalues();
+  for (int i = 0; i < eig.size(); ++i) {
+    const double r = std::abs(eig[i]);
+    if (r > 1) ++open_loop_unstable_;
+    if (std::abs(r - 1) < 1e-12) degenerate_ = true;
+  }
+
+  // Base grid: logarithmic towards z = 1 (integrator, actuator zeros), uniform
+  // elsewhere; then bisect until M, w and the derivative term change by less
+  // than 10 % between neighbours (resonances of lightly damped modes, the
+  // z^-d rotation of the delay).
+  std::vector<double> base{0.0};
+  for (int i = 0; i < 70; ++i) base.push_back(kThetaMin * std::pow(1e-2 / kThetaMin, i / 70.0));
+  for (int i = 0; i <= 1024; ++i) base.push_back(1e-2 + (std::numbers::pi - 1e-2) * i / 1024.0);
+  auto coarse = [&](const Point& a, const Point& b) {
+    const double da = std::abs(a.m11) + std::abs(a.m12) + std::abs(a.m21) + std::abs(a.m22);
+    const double db = std::abs(b.m11) + std::abs(b.m12) + std::abs(b.m21) + std::abs(b.m22);
+    const double dm = std::abs(a.m11 - b.m11) + std::abs(a.m12 - b.m12) +
+                      std::abs(a.m21 - b.m21) + std::abs(a.m22 - b.m22);
+    const double sm = std::max(da, db);
+    return (sm > 0 && dm / sm > 0.1) || RelativeChange(a.w, b.w) > 0.1 ||
+           RelativeChange(a.b_der, b.b_der) > 0.1;
+  };
+  theta_.push_back(base[0]);
+  grid_.push_back(Evaluate(base[0]));
+  for (std::size_t i = 1; i < base.size(); ++i) {
+    // Depth-first bisection of [theta_.back(), base[i]].
+    std::vector<std::pair<double, Point>> stack{{base[i], Evaluate(base[i])}};
+    while (!stack.empty()) {
+      const auto [tb, pb] = stack.back();
+      const double ta = theta_.back();
+      if (coarse(grid_.back(), pb) && tb - ta > 1e-10) {
+        const double tm = 0.5 * (ta + tb);
+        stack.emplace_back(tm, Evaluate(tm));
+      } else {
+        theta_.push_back(tb);
+        grid_.push_back(pb);
+        stack.pop_back();
+      }
+    }
+  }
+}
+
+StabilityScreen::Point StabilityScreen::Evaluate(double theta) const {
+  const Complex z = std::polar(1.0, theta);
+  const Complex zinv = 1.0 / z;
+  const Eigen::MatrixXcd lhs = z * Eigen::MatrixXcd::Identity(n_, n_) - phi_;
+  const Eigen::MatrixXcd rhs = (g_new_ + zinv * g_old_) * std::pow(zinv, d_);
+  const Eigen::MatrixXcd x = lhs.partialPivLu().solve(rhs);
+  Eigen::Matrix2cd p;
+  p.row(0) = -scale_y_ * x.row(ContinuousPlant::kFrameLateral);
+  p.row(1) = -scale_psi_ * x.row(ContinuousPlant::kFrameYaw);
+  const Eigen::Matrix2cd m = p * alloc_.cast<Complex>();
+  Point out;
+  out.m11 = m(0, 0);
+  out.m12 = m(0, 1);
+  out.m21 = m(1, 0);
+  out.m22 = m(1, 1);
+  out.w = (z - 1.0) * zinv;
+  out.b_int = theta == 0 ? Complex(0) : T_ * z / (z - 1.0);  // unused at z = 1
+  out.b_der = (z - 1.0) / ((Tf_ + T_) * z - Tf_);
+  return out;
+}
+
+Complex StabilityScreen::Wound(const Point& p, const PidGains& lat, const PidGains& yaw) const {
+  // Row j of (I - diag(D) M), times w when channel j integrates into an ideal
+  // actuator (see the header).
+  auto row = [&](const PidGains& g, Complex& weight) -> Complex {
+    if (g.ki != 0 && !inertial_) {
+      weight = p.w;
+      return g.kp * p.w + g.ki * T_ + g.kd * p.w * p.b_der;
+    }
+    weight = 1.0;
+    return g.kp + (g.ki != 0 ? g.ki * p.b_int : 0.0) + g.kd * p.b_der;
+  };
+  Complex w1, w2;
+  const Complex d1 = row(lat, w1), d2 = row(yaw, w2);
+  return (w1 - d1 * p.m11) * (w2 - d2 * p.m22) - d1 * d2 * p.m12 * p.m21;
+}
+
+ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) const {
+  ScreenVerdict v;
+  if (degenerate_) {
+    v.decided = false;
+    return v;
+  }
+  thread_local std::vector<Complex> path;
+  path.clear();
+  bool ok = true;
+  // Bisects (ta, tb) until every step turns by less than 60 degrees.
+  auto refine = [&](auto&& self, double ta, Complex ga, double tb, Complex gb,
+                    int depth) -> void {
+    if (!ok) return;
+    if (SmallTurn(ga, gb)) {
+      path.push_back(gb);
+      return;
+    }
+    if (depth >= kMaxDepth) {
+      ok = false;
+      return;
+    }
+    const double tm = 0.5 * (ta + tb);
+    const Complex gm = Wound(Evaluate(tm), lat, yaw);
+    self(self, ta, ga, tm, gm, depth + 1);
+    self(self, tm, gm, tb, gb, depth + 1);
+  };
+  // At z = 1 (theta = 0) the wound function is real: with IDEAL actuators it
+  // is evaluated there directly (w = 0); with INERTIAL ones M has a double
+  // zero at z = 1, so diag(D) M -> 0 even with an integrator, and G(1) = 1.
+  Complex prev = inertial_ ? Complex(1.0) : Complex(Wound(grid_[0], lat, yaw).real());
+  path.push_back(prev);
+  for (std::size_t i = 1; i < grid_.size() && ok; ++i) {
+    const Complex g = Wound(grid_[i], lat, yaw);
+    refine(refine, theta_[i - 1], prev, theta_[i], g, 0);
+    prev = g;
+  }
+  if (!ok) {
+    v.decided = false;
+    return v;
+  }
+  // Upper half forwards, across z = -1, lower half (the mirror image)
+  // backwards to z = 1, where the path started on the real axis.
+  int steps = 0;
+  auto step = [&](Complex a, Complex b) {
+    const int qa = Quadrant(a), qb = Quadrant(b);
+    if (qa < 0 || qb < 0) {
+      ok = false;
+      return;
+    }
+    const int dq = (qb - qa + 4) % 4;
+    steps += dq == 1 ? 1 : dq == 3 ? -1 : 0;
+  };
+  for (std::size_t i = 1; i < path.size(); ++i) step(path[i - 1], path[i]);
+  if (!SmallTurn(path.back(), std::conj(path.back()))) ok = false;
+  step(path.back(), std::conj(path.back()));
+  for (std::size_t i = path.size() - 1; i > 0; --i) {
+    step(std::conj(path[i]), std::conj(path[i - 1]));
+  }
+  if (!ok || steps % 4 != 0) {
+    v.decided = false;
+    return v;
+  }
+  const int winding = steps / 4;
+  v.unstable_poles = open_loop_unstable_ - winding;
+  if (v.unstable_poles < 0) {
+    v.decided = false;
+    return v;
+  }
+  v.stable = v.unstable_poles == 0;
+  return v;
+}
+
+}  // namespace railstab

@@ -1,0 +1,82 @@
+// Fast closed-loop stability screen for PID candidates on one case: the
+// discrete Nyquist criterion (argument principle) on the unit circle.
+//
+// The loop is broken at the controller outputs c = [F_y, M]. With the sampled
+// plant q_{k+1} = Phi q_k + G_new u_{k-d} + G_old u_{k-d-1}, u = A c (A the
+// allocation), e = E q (E = -diag(scale_y, scale_psi) on y_f, psi_f):
+//
+//   M(z) = E (zI - Phi)^{-1} (G_new + z^{-1} G_old) z^{-d} A        (2 x 2)
+//   D_j(z) = kp + ki T z/(z-1) + kd (z-1)/((T_f+T) z - T_f)          (PID j)
+//   det(zI - A_cl) = det(zI - A_ol) det(I - diag(D) M)
+//
+// M is gain-independent and precomputed on an adaptive theta grid once per
+// case, so a candidate costs a few complex products per grid point.
+// The integrator pole at z = 1 lies on the contour; for IDEAL actuators each
+// integrating channel's row is multiplied by w = (z-1)/z, which removes the
+// pole and adds one at z = 0 (inside), so the function wound is smooth and
+// nonzero at z = 1. For INERTIAL actuators M has a double zero at z = 1 (no
+// steady force), the integrator cancels, and that closed-loop root at z = 1 is
+// the structural mode that LinearSimulationCase::Stability excludes.
+// In both cases:  stable  <=>  winding number = #eigenvalues of Phi outside
+// the unit circle.
+//
+// The winding is counted by quadrant steps along the contour, which requires
+// every step to turn by less than 60 degrees; larger steps are bisected with
+// M evaluated directly (LU solve). If that does not settle within a depth
+// limit, the verdict is `decided = false` and the caller must use the exact
+// eigenvalue check. The screen is not a proof; callers re-verify what they
+// publish (docs/optimisation.md).
+#pragma once
+
+#include <complex>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "control/controller_config.h"
+#include "solve/continuous_plant.h"
+#include "solve/sampled_data.h"
+
+namespace railstab {
+
+struct ScreenVerdict {
+  bool decided = true;   // false: fall back to the exact eigenvalue check
+  bool stable = false;
+  int unstable_poles = 0;  // closed-loop roots outside the unit circle (when decided)
+};
+
+class StabilityScreen {
+ public:
+  // `controller` supplies shared_gains, derivative filter and scales; its
+  // gains are ignored. `discrete` must be at the controller's delay.
+  StabilityScreen(const ContinuousPlant& plant, const DiscretePlant& discrete,
+                  const ControllerConfig& controller, double lever_arm);
+
+  ScreenVerdict Check(const PidGains& lateral, const PidGains& yaw) const;
+
+  int open_loop_unstable() const { return open_loop_unstable_; }
+  // True when an open-loop pole lies on the unit circle: no verdict possible.
+  bool degenerate() const { return degenerate_; }
+  std::size_t grid_points() const { return theta_.size(); }
+
+ private:
+  using Complex = std::complex<double>;
+  struct Point {
+    Complex m11, m12, m21, m22;  // M(z)
+    Complex w, b_int, b_der;     // (z-1)/z, T z/(z-1), (z-1)/((Tf+T) z - Tf)
+  };
+  Point Evaluate(double theta) const;
+  Complex Wound(const Point& p, const PidGains& lat, const PidGains& yaw) const;
+
+  Eigen::MatrixXcd phi_, g_new_, g_old_;
+  Eigen::Matrix2d alloc_;
+  double scale_y_, scale_psi_, T_, Tf_;
+  int d_, n_;
+  bool inertial_;
+  int open_loop_unstable_ = 0;
+  bool degenerate_ = false;
+  std::vector<double> theta_;
+  std::vector<Point> grid_;
+};
+
+}  // namespace railstab

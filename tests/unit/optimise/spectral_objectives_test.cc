@@ -1,0 +1,78 @@
+// SPECTRAL objectives against long time-domain runs of the same case.
+//
+// The tolerance comes from the runs themselves: four track seeds give four
+// independent estimates of y_s and phi_s; their spread gives the standard
+// error of the mean (sampling error of a 190 s window). Passive (no control)
+// must agree within 3 standard errors plus 0.5 % (harmonic line spacing of
+// the synthesised track versus the continuous integral). With PID, the time
+// domain samples the controller (ZOH and backward differences, about T/2 of
+// extra delay) while the spectral mode uses the continuous PID: allowed 1 %
+// more (docs/optimisation.md quantifies it).
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "model/linear_bogie.h"
+#include "optimise/spectral_objectives.h"
+#include "solve/linear_simulation.h"
+
+namespace railstab {
+namespace {
+
+void Compare(const PidGains& gains, double extra_tolerance) {
+  LinearSimulationConfig c;
+  c.duration = 200;
+  c.settle_time = 10;
+  ControllerConfig k;
+  k.lateral = gains;
+  c.controller = k;
+  LinearBogie bogie(c.bogie, c.speed, c.input_model);
+  const ContinuousPlant plant = MakePlant(bogie, c.actuator);
+  const SpectralObjectives spectral(plant, k, c.bogie.actuator_lever_arm, c.speed,
+                                    c.bogie.half_wheelbase, SpectralBand{});
+  const auto expected = spectral.Evaluate(gains, gains);
+  const int seeds = 4;
+  std::array<double, 2> sum{0, 0}, sum_sq{0, 0};
+  for (int seed = 1; seed <= seeds; ++seed) {
+    c.track.spectrum.seed = static_cast<std::uint64_t>(seed);
+    const LinearSimulationCase sim(c);
+    const auto td = sim.Objectives(k);
+    for (int j = 0; j < 2; ++j) {
+      sum[j] += td[j];
+      sum_sq[j] += td[j] * td[j];
+    }
+  }
+  for (int j = 0; j < 2; ++j) {
+    const double mean = sum[j] / seeds;
+    const double sd = std::sqrt(std::max(0.0, sum_sq[j] / seeds - mean * mean) * seeds / (seeds - 1));
+    const double tolerance = 3 * sd / std::sqrt(seeds) + (0.005 + extra_tolerance) * expected[j];
+    EXPECT_NEAR(mean, expected[j], tolerance)
+        << (j == 0 ? "y_s" : "phi_s") << ": seed sd " << sd << ", relative difference "
+        << (mean - expected[j]) / expected[j];
+  }
+}
+
+TEST(SpectralObjectives, PassiveAgreesWithTimeDomain) { Compare({0, 0, 0}, 0); }
+
+TEST(SpectralObjectives, PaperGainsAgreeWithTimeDomain) {
+  Compare({188.627, 42.933, 0.730}, 0.01);
+}
+
+TEST(SpectralObjectives, GridIsConverged) {
+  LinearSimulationConfig c;
+  LinearBogie bogie(c.bogie, c.speed, c.input_model);
+  const ContinuousPlant plant = MakePlant(bogie, c.actuator);
+  ControllerConfig k;
+  const PidGains g{100, 20, 40};
+  const auto coarse = SpectralObjectives(plant, k, c.bogie.actuator_lever_arm, c.speed,
+                                         c.bogie.half_wheelbase, SpectralBand{})
+                          .Evaluate(g, g);
+  const auto fine = SpectralObjectives(plant, k, c.bogie.actuator_lever_arm, c.speed,
+                                       c.bogie.half_wheelbase, SpectralBand{}, 16001)
+                        .Evaluate(g, g);
+  EXPECT_NEAR(coarse[0], fine[0], 1e-4 * fine[0]);
+  EXPECT_NEAR(coarse[1], fine[1], 1e-4 * fine[1]);
+}
+
+}  // namespace
+}  // namespace railstab

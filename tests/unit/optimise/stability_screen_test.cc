@@ -1,0 +1,65 @@
+// The Nyquist screen against balanced exact eigenvalues of the sampled-data
+// closed loop on random gains of the paper case.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "model/linear_bogie.h"
+#include "optimise/exact_stability.h"
+#include "optimise/stability_screen.h"
+
+namespace railstab {
+namespace {
+
+struct Case {
+  double delay;
+  ActuatorModel actuator;
+  double filter;
+  bool mixed;  // random gains in [0, 200]^3 give both verdicts
+};
+
+class ScreenTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ScreenTest, AgreesWithBalancedEigenvalues) {
+  const Case p = GetParam();
+  BogieParameters bp;
+  LinearBogie bogie(bp, 100, InputModel::kContact);
+  ActuatorConfig act;
+  act.model = p.actuator;
+  const ContinuousPlant plant = MakePlant(bogie, act);
+  ControllerConfig k;
+  k.delay = p.delay;
+  k.derivative_filter_time = p.filter;
+  const DiscretePlant d = Discretise(plant, 0.001, p.delay);
+  const StabilityScreen screen(plant, d, k, bp.actuator_lever_arm);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 200);
+  int stable = 0, decided = 0;
+  for (int i = 0; i < 120; ++i) {
+    ControllerConfig c = k;
+    c.lateral = {u(rng), i % 4 == 0 ? 0.0 : u(rng), i % 5 == 0 ? 0.05 * u(rng) : u(rng)};
+    const ScreenVerdict v = screen.Check(c.lateral, c.yaw_gains());
+    const ExactVerdict e = ExactStability(plant, d, c, bp.actuator_lever_arm);
+    if (!v.decided) continue;
+    ++decided;
+    stable += e.stable;
+    EXPECT_EQ(v.stable, e.stable) << c.lateral.kp << " " << c.lateral.ki << " " << c.lateral.kd
+                                  << " radius " << e.spectral_radius;
+  }
+  EXPECT_GE(decided, 110);
+  if (p.mixed) {
+    EXPECT_GT(stable, 10);
+    EXPECT_LT(stable, decided - 10);
+  } else {
+    EXPECT_EQ(stable, decided);  // without delay every gain in the box stabilises
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(PaperCase, ScreenTest,
+                         ::testing::Values(Case{0.03, ActuatorModel::kIdeal, 0, true},
+                                           Case{0.0305, ActuatorModel::kIdeal, 0.002, true},
+                                           Case{0.03, ActuatorModel::kInertial, 0, true},
+                                           Case{0.0, ActuatorModel::kIdeal, 0, false}));
+
+}  // namespace
+}  // namespace railstab
