@@ -7,14 +7,21 @@
 #include <atomic>
 #include <functional>
 
+#include "core/time_series.h"
+
 namespace railstab {
 
 struct RunControl {
   // Fraction done in [0, 1].
   std::function<void(double fraction)> on_progress;
-  // Set by another thread to ask the run to stop; the run throws Cancelled
-  // at its next check (at least every few milliseconds of work).
+  // Set by another thread to ask the run to stop; the run stops at its next
+  // check (at least every few milliseconds of work) by throwing Cancelled, or,
+  // where its header says so, by returning what it has so far.
   const std::atomic<bool>* cancel = nullptr;
+  // A run that keeps a time series shows it while it grows: `series` holds
+  // the rows computed so far, of `total_rows` expected. Rows already shown
+  // never change.
+  std::function<void(const TimeSeries& series, std::size_t total_rows)> on_series;
 
   bool CancelRequested() const {
     return cancel != nullptr && cancel->load(std::memory_order_relaxed);

@@ -25,6 +25,23 @@ std::size_t WholeSamples(std::string_view field, double duration, double T) {
   return static_cast<std::size_t>(nearest);
 }
 
+// The track at s0 + i ds in blocks, so that a long run's setup can be
+// cancelled. Blocks are a multiple of the synthesis's reseed interval.
+std::vector<double> SampleTrack(const TrackIrregularity& track, double s0, double ds,
+                                std::size_t n, const RunControl& control) {
+  constexpr std::size_t kBlock = 1 << 16;
+  if (n <= kBlock) return track.Sample(s0, ds, n);
+  std::vector<double> out;
+  out.reserve(n);
+  for (std::size_t first = 0; first < n; first += kBlock) {
+    control.ThrowIfCancelled();
+    const auto block = track.Sample(s0 + static_cast<double>(first) * ds, ds,
+                                    std::min(kBlock, n - first));
+    out.insert(out.end(), block.begin(), block.end());
+  }
+  return out;
+}
+
 }  // namespace
 
 void LinearSimulationConfig::Validate(std::string_view prefix) const {
@@ -56,7 +73,8 @@ struct LinearSimulationCase::Impl {
   std::size_t settle_index = 0;
   std::vector<double> track1, track2;  // alignment at the wheelsets, t_k
 
-  Impl(const LinearSimulationConfig& c, const SimulationLimits& limits)
+  Impl(const LinearSimulationConfig& c, const SimulationLimits& limits,
+       const RunControl& control)
       : config(c),
         bogie(c.bogie, c.speed, c.input_model, "linear_simulation.bogie"),
         bare(MakePlant(bogie, ActuatorConfig{})),
@@ -76,8 +94,8 @@ struct LinearSimulationCase::Impl {
       static_cast<const TabulatedIrregularity&>(*track).RequireCovers(
           -b, c.speed * c.duration + b, "linear_simulation.track.file");
     }
-    track1 = track->Sample(b, ds, steps + 1);
-    track2 = track->Sample(-b, ds, steps + 1);
+    track1 = SampleTrack(*track, b, ds, steps + 1, control);
+    track2 = SampleTrack(*track, -b, ds, steps + 1, control);
     case_delay = c.controller ? c.controller->delay : ControllerConfig{}.delay;
     bare_discrete = Discretise(bare, c.sample_time, 0.0);
     actuated_discrete = Discretise(actuated, c.sample_time, case_delay);
@@ -112,9 +130,10 @@ struct LinearSimulationCase::Impl {
 };
 
 LinearSimulationCase::LinearSimulationCase(const LinearSimulationConfig& config,
-                                           const SimulationLimits& limits) {
+                                           const SimulationLimits& limits,
+                                           const RunControl& control) {
   config.Validate("linear_simulation");
-  impl_ = std::make_unique<Impl>(config, limits);
+  impl_ = std::make_unique<Impl>(config, limits, control);
 }
 
 LinearSimulationCase::~LinearSimulationCase() = default;
@@ -176,7 +195,7 @@ StabilityReport LinearSimulationCase::Stability(
 LinearSimulationResult SimulateLinear(const LinearSimulationConfig& config, bool keep_series,
                                       const RunControl& control,
                                       const SimulationLimits& limits) {
-  LinearSimulationCase c(config, limits);
+  LinearSimulationCase c(config, limits, control);
   return c.Run(keep_series, control);
 }
 

@@ -22,6 +22,7 @@
 
 #include "control/controller_config.h"
 #include "core/run_control.h"
+#include "core/time_series.h"
 #include "model/bogie_parameters.h"
 #include "model/linear_bogie.h"
 #include "track/track_config.h"
@@ -80,31 +81,29 @@ struct LinearSimulationSummary {
   std::size_t samples = 0;
 };
 
-// Column-major time series, one row per sample.
-struct TimeSeries {
-  std::vector<std::string> columns;         // "t", "y_w1", ...
-  std::vector<std::vector<double>> values;  // values[column][row]
-  std::size_t rows() const { return values.empty() ? 0 : values.front().size(); }
-};
-
 struct LinearSimulationResult {
   LinearSimulationSummary summary;
-  TimeSeries series;  // empty when not requested
+  TimeSeries series;     // empty when not requested
+  bool complete = true;  // false: stopped on request, summary over the rows run
 };
 
 class LinearSimulationCase {
  public:
   // Validates the config (throws InvalidArgument), checks limits (throws
-  // ResourceExhausted) and does the one-off setup.
+  // ResourceExhausted) and does the one-off setup (throws Cancelled if
+  // `control` asks to stop meanwhile).
   explicit LinearSimulationCase(const LinearSimulationConfig& config,
-                                const SimulationLimits& limits = {});
+                                const SimulationLimits& limits = {},
+                                const RunControl& control = {});
   ~LinearSimulationCase();
   LinearSimulationCase(const LinearSimulationCase&) = delete;
   LinearSimulationCase& operator=(const LinearSimulationCase&) = delete;
 
   const LinearSimulationConfig& config() const;
 
-  // Runs with the case's own controller (or none).
+  // Runs with the case's own controller (or none). A stop requested through
+  // `control` ends the run early: the result then has complete = false and
+  // its summary and series cover the samples run.
   LinearSimulationResult Run(bool keep_series, const RunControl& control = {}) const;
   // Runs the case with another controller (the optimisation's unit of work).
   LinearSimulationResult Run(const std::optional<ControllerConfig>& controller,

@@ -92,8 +92,11 @@ struct Stepper {
   }
 };
 
-template <int N, class Record>
-void Loop(const LoopSetup& s, const RunControl* control, Record&& record) {
+// Returns the number of samples recorded: all N + 1, or fewer when a stop
+// was requested. `checkpoint` runs every 4096 samples.
+template <int N, class Record, class Checkpoint>
+std::size_t Loop(const LoopSetup& s, const RunControl* control, Record&& record,
+                 Checkpoint&& checkpoint) {
   const Stepper<N> stepper(*s.discrete);
   CommandPath commands(s);
   typename Stepper<N>::State q = Stepper<N>::State::Zero();
@@ -107,22 +110,22 @@ void Loop(const LoopSetup& s, const RunControl* control, Record&& record) {
     // interval's first part runs.
     record(k, q, split ? u.older : u.newer, u.computed);
     if (k == s.steps) break;
+    if (control != nullptr && (k & 4095) == 4095) {
+      checkpoint(k + 1);
+      if (control->CancelRequested()) return k + 1;
+      control->ReportProgress(static_cast<double>(k + 1) / static_cast<double>(s.steps + 1));
+    }
     v << q, e1[k], e2[k], e1[k + 1], e2[k + 1], u.newer, u.older;
     q.noalias() = stepper.W * v;
-    if (control != nullptr && (k & 4095) == 4095) {
-      control->ThrowIfCancelled();
-      control->ReportProgress(static_cast<double>(k) / static_cast<double>(s.steps));
-    }
   }
+  return s.steps + 1;
 }
 
-template <class Record>
-void Dispatch(const LoopSetup& s, const RunControl* control, Record&& record) {
-  if (s.plant->n == 12) {
-    Loop<12>(s, control, record);
-  } else {
-    Loop<16>(s, control, record);
-  }
+template <class Record, class Checkpoint>
+std::size_t Dispatch(const LoopSetup& s, const RunControl* control, Record&& record,
+                     Checkpoint&& checkpoint) {
+  if (s.plant->n == 12) return Loop<12>(s, control, record, checkpoint);
+  return Loop<16>(s, control, record, checkpoint);
 }
 
 const char* kStateNames[] = {"y_w1", "psi_w1", "y_w2", "psi_w2", "y_f", "psi_f"};
@@ -172,7 +175,11 @@ LinearSimulationResult RunSimulationLoop(const LoopSetup& s, bool keep_series,
     for (auto& col : series.values) col.reserve(s.steps + 1);
   }
   std::vector<double> row(channels);
-  Dispatch(s, &control, [&](std::size_t k, const auto& q, const Eigen::Vector2d& u,
+  const std::size_t total = s.steps + 1;
+  auto show_series = [&](std::size_t) {
+    if (keep_series && control.on_series) control.on_series(series, total);
+  };
+  const std::size_t recorded = Dispatch(s, &control, [&](std::size_t k, const auto& q, const Eigen::Vector2d& u,
                             const Eigen::Vector2d& computed) {
     for (int i = 0; i < 6; ++i) row[i] = q(i);
     const Eigen::Vector2d ft = p.C_f * q + p.D_f * u;
@@ -207,11 +214,13 @@ LinearSimulationResult RunSimulationLoop(const LoopSetup& s, bool keep_series,
     psif.Add(row[5]);
     force.Add(ft(0));
     force.Add(ft(1));
-  });
-  control.ReportProgress(1.0);
+  }, show_series);
+  show_series(recorded);
+  result.complete = recorded == total;
+  if (result.complete) control.ReportProgress(1.0);
 
   LinearSimulationSummary& sum = result.summary;
-  sum.samples = s.steps + 1;
+  sum.samples = recorded;
   sum.y_s = yf.Statistic();
   sum.phi_s = psif.Statistic();
   const double n = static_cast<double>(std::max<std::size_t>(window, 1));
@@ -231,7 +240,7 @@ std::array<double, 2> RunObjectiveLoop(const LoopSetup& s) {
     if (k < s.settle_index) return;
     yf.Add(q(ContinuousPlant::kFrameLateral));
     psif.Add(q(ContinuousPlant::kFrameYaw));
-  });
+  }, [](std::size_t) {});
   return {yf.Statistic(), psif.Statistic()};
 }
 

@@ -2,6 +2,7 @@
 // of the critical speed, the statistic of eq. (11), structural modes of an
 // integrator driving inertial actuators, and rejected inputs.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 
@@ -183,6 +184,49 @@ TEST(SimulationTest, RejectsEachBadInputWithItsOwnMessage) {
   EXPECT_TRUE(contains(with([](auto& c) { c.track.spectrum.min_wavelength = -1; }),
                        "linear_simulation.track.min_wavelength"));
   EXPECT_TRUE(contains(with([](auto& c) { c.duration = 30000; }), "RESOURCE: "));
+}
+
+}  // namespace
+}  // namespace railstab
+
+namespace railstab {
+namespace {
+
+TEST(SimulationControlTest, SeriesShowsWhileItGrowsAndCancelKeepsTheRowsRun) {
+  LinearSimulationConfig c;
+  c.duration = 20;  // 20001 samples
+  std::atomic<bool> cancel{false};
+  std::vector<std::size_t> shown;
+  RunControl control;
+  control.cancel = &cancel;
+  control.on_series = [&](const TimeSeries& series, std::size_t total) {
+    EXPECT_EQ(total, 20001u);
+    shown.push_back(series.rows());
+    if (series.rows() >= 8192) cancel = true;
+  };
+  const auto r = SimulateLinear(c, true, control);
+  EXPECT_FALSE(r.complete);
+  ASSERT_GE(shown.size(), 2u);
+  EXPECT_EQ(shown[0], 4096u);
+  EXPECT_EQ(shown[1], 8192u);
+  EXPECT_EQ(r.series.rows(), 8192u);
+  EXPECT_EQ(r.summary.samples, 8192u);
+  // The summary covers exactly the rows run: the same as a complete run of
+  // that length (8191 steps of 1 ms).
+  LinearSimulationConfig shorter = c;
+  shorter.duration = 8.191;
+  const auto full = SimulateLinear(shorter, false);
+  EXPECT_TRUE(full.complete);
+  EXPECT_NEAR(r.summary.y_s, full.summary.y_s, 1e-12 * full.summary.y_s);
+}
+
+TEST(SimulationControlTest, CancelDuringSetupThrows) {
+  LinearSimulationConfig c;
+  c.duration = 1000;  // a million samples: the track is sampled in blocks
+  std::atomic<bool> cancel{true};
+  RunControl control;
+  control.cancel = &cancel;
+  EXPECT_THROW(SimulateLinear(c, false, control), Cancelled);
 }
 
 }  // namespace
