@@ -1,1 +1,16 @@
-# The railstab CLI (filled in by the service work).
+# The railstab CLI. railstab_client (everything but main) is also used by the
+# integration tests; it links railstab_service for the embedded server.
+add_library(railstab_client STATIC
+  commands.cc
+  connection.cc
+  health_check.cc
+  job_client.cc
+  output.cc
+  progress_display.cc
+  spec_file.cc)
+target_include_directories(railstab_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(railstab_client PUBLIC railstab_service)
+
+add_executable(railstab main.cc)
+target_link_libraries(railstab PRIVATE railstab_client CLI11::CLI11)
+install(TARGETS railstab RUNTIME DESTINATION bin)

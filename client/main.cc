@@ -1,0 +1,106 @@
+// railstab: the command-line client (api.md "CLI"); exit codes in commands.h.
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "commands.h"
+
+namespace {
+
+void AddConnection(CLI::App* command, railstab::client::ConnectionOptions& options,
+                   bool required) {
+  command->add_option("--server", options.server,
+                      std::string("server address host:port (default: ") +
+                          (required ? "127.0.0.1:50051)" : "an embedded server)"));
+  command->add_option("--token-file", options.token_file, "file with the bearer token");
+  command->add_option("--ca-cert", options.ca_cert, "PEM root certificates: connect with TLS");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace railstab::client;
+  // Logs of an embedded server go to stderr, so stdout stays the result.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("railstab"));
+  spdlog::set_level(spdlog::level::warn);
+
+  CLI::App app{"railstab: railway bogie hunting-stability jobs"};
+  app.require_subcommand(1);
+  ConnectionOptions connection;
+  std::string log_level = "warn";
+  app.add_option("--log-level", log_level, "log level of an embedded server")
+      ->capture_default_str();
+  bool json = false;
+  std::string job_id;
+  int code = kExitOk;
+
+  RunOptions run;
+  auto* run_cmd = app.add_subcommand("run", "run a job and wait for it (embedded server without --server)");
+  run_cmd->add_option("spec", run.spec, "job spec (JSON)")->required()->check(CLI::ExistingFile);
+  AddConnection(run_cmd, connection, false);
+  run_cmd->add_option("--out", run.out, "folder for the result files (default railstab-results/ID)");
+  run_cmd->add_option("--data", run.data_dir, "data folder of the embedded server");
+  run_cmd->add_option("--workers", run.workers, "workers of the embedded server");
+  run_cmd->add_flag("--json", run.json, "print one JSON object on stdout");
+
+  std::filesystem::path spec;
+  auto* submit_cmd = app.add_subcommand("submit", "submit a job, print its id");
+  submit_cmd->add_option("spec", spec, "job spec (JSON)")->required()->check(CLI::ExistingFile);
+  AddConnection(submit_cmd, connection, true);
+  submit_cmd->add_flag("--json", json, "print one JSON object on stdout");
+
+  std::uint64_t from_sequence = 1;
+  bool events = false;
+  auto* watch_cmd = app.add_subcommand("watch", "follow a job's events to its end");
+  watch_cmd->add_option("id", job_id, "job id")->required();
+  AddConnection(watch_cmd, connection, true);
+  watch_cmd->add_option("--from", from_sequence, "first event sequence number")->capture_default_str();
+  watch_cmd->add_flag("--json", json, "print the outcome as one JSON object");
+  watch_cmd->add_flag("--events", events, "print every event as a JSON line on stdout");
+
+  auto* status_cmd = app.add_subcommand("status", "print a job's state");
+  status_cmd->add_option("id", job_id, "job id")->required();
+  AddConnection(status_cmd, connection, true);
+  status_cmd->add_flag("--json", json, "print one JSON object on stdout");
+
+  auto* cancel_cmd = app.add_subcommand("cancel", "cancel a queued or running job");
+  cancel_cmd->add_option("id", job_id, "job id")->required();
+  AddConnection(cancel_cmd, connection, true);
+  cancel_cmd->add_flag("--json", json, "print one JSON object on stdout");
+
+  std::vector<std::string> states, kinds;
+  auto* list_cmd = app.add_subcommand("list", "list jobs, oldest first");
+  AddConnection(list_cmd, connection, true);
+  list_cmd->add_option("--state", states, "only jobs in these states");
+  list_cmd->add_option("--kind", kinds, "only jobs of these kinds");
+  list_cmd->add_flag("--json", json, "print one JSON object on stdout");
+
+  std::filesystem::path out;
+  auto* fetch_cmd = app.add_subcommand("fetch", "download a finished job's result files");
+  fetch_cmd->add_option("id", job_id, "job id")->required();
+  fetch_cmd->add_option("--out", out, "folder for the files")->required();
+  AddConnection(fetch_cmd, connection, true);
+
+  double timeout_s = 3;
+  auto* health_cmd = app.add_subcommand("health", "check the server's gRPC health (exit 0: SERVING)");
+  AddConnection(health_cmd, connection, true);
+  health_cmd->add_option("--timeout", timeout_s, "seconds")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+
+  if (!*run_cmd && connection.server.empty()) connection.server = "127.0.0.1:50051";
+  try {
+    if (*run_cmd) code = Run(connection, run);
+    if (*submit_cmd) code = SubmitCommand(connection, spec, json);
+    if (*watch_cmd) code = WatchCommand(connection, job_id, from_sequence, json, events);
+    if (*status_cmd) code = StatusCommand(connection, job_id, json);
+    if (*cancel_cmd) code = CancelCommand(connection, job_id, json);
+    if (*list_cmd) code = ListCommand(connection, states, kinds, json);
+    if (*fetch_cmd) code = FetchCommand(connection, job_id, out);
+    if (*health_cmd) code = HealthCommand(connection, timeout_s);
+  } catch (...) {
+    code = ReportError(std::current_exception());
+  }
+  return code;
+}

@@ -1,0 +1,19 @@
+// Reads a job spec file (proto3 JSON) for the CLI. A track named by `file`
+// is read here, relative to the spec file's folder, and sent as rows: the
+// server never reads client paths.
+#pragma once
+
+#include <filesystem>
+
+#include "railstab/v1/spec.pb.h"
+
+namespace railstab::client {
+
+// Throws InvalidArgument (bad JSON, unknown field, unreadable track file).
+v1::JobSpec LoadSpecFile(const std::filesystem::path& path);
+
+// Fills track.distance / track.alignment from the CSV named by track.file
+// ("distance,alignment" header, m, m) and clears `file`.
+void ResolveTrackFile(v1::Track* track, const std::filesystem::path& base_dir);
+
+}  // namespace railstab::client

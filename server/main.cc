@@ -1,0 +1,79 @@
+// railstab-server: the job service on a TCP port (api.md "Server").
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "service_host.h"
+#include "token_auth.h"
+
+int main(int argc, char** argv) {
+  using railstab::server::ServerOptions;
+  ServerOptions options;
+  std::string token_file, port_file, log_level = "info";
+  double grace_s = 10;
+  auto& limits = options.runner.limits;
+
+  CLI::App app{"railstab-server: gRPC job service for railway bogie hunting stability"};
+  app.add_option("--listen", options.listen, "address:port to listen on (port 0: pick one)")
+      ->capture_default_str();
+  app.add_option("--data", options.data_dir, "folder for the job store and result files")
+      ->capture_default_str();
+  app.add_option("--workers", options.runner.workers, "jobs run at once (0: hardware threads)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--max-queued", options.runner.max_queued, "queued jobs before RESOURCE_EXHAUSTED")
+      ->capture_default_str();
+  app.add_option("--max-samples", limits.max_samples, "samples of one simulation")
+      ->capture_default_str();
+  app.add_option("--max-duration", limits.max_duration, "simulated seconds of one job")
+      ->capture_default_str();
+  app.add_option("--grace", grace_s, "seconds running jobs get to finish on SIGTERM/SIGINT")
+      ->capture_default_str();
+  app.add_option("--tls-cert", options.tls_cert_file, "PEM certificate chain (enables TLS)");
+  app.add_option("--tls-key", options.tls_key_file, "PEM private key");
+  app.add_option("--token-file", token_file, "require 'authorization: Bearer <token>'");
+  app.add_option("--port-file", port_file, "write the bound port to this file once listening");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_default_logger(spdlog::stderr_color_mt("railstab-server"));
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ [%t] %v");
+
+  // Signals are taken by sigwait below, never by an arbitrary thread.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  try {
+    if (!token_file.empty()) options.token = railstab::server::ReadTokenFile(token_file);
+    railstab::server::ServiceHost host(options);
+    host.Start();
+    const std::string host_part = options.listen.substr(0, options.listen.rfind(':'));
+    spdlog::info("listening on {}:{} (data {}, {}, {})", host_part, host.port(),
+                 options.data_dir.string(), options.tls_cert_file.empty() ? "plaintext" : "TLS",
+                 options.token.empty() ? "no auth" : "token auth");
+    std::printf("listening on %s:%d\n", host_part.c_str(), host.port());
+    std::fflush(stdout);
+    if (!port_file.empty()) {
+      const std::string tmp = port_file + ".tmp";
+      std::ofstream(tmp) << host.port() << '\n';
+      std::rename(tmp.c_str(), port_file.c_str());
+    }
+    int signal = 0;
+    sigwait(&signals, &signal);
+    spdlog::info("received {}", signal == SIGTERM ? "SIGTERM" : "SIGINT");
+    host.Shutdown(std::chrono::milliseconds(static_cast<long>(grace_s * 1000)));
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+  return 0;
+}

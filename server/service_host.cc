@@ -1,0 +1,92 @@
+#include "service_host.h"
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/security/server_credentials.h>
+#include <grpcpp/server_builder.h>
+#include <spdlog/spdlog.h>
+
+#include "job_service.h"
+
+namespace railstab::server {
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::shared_ptr<grpc::ServerCredentials> Credentials(const ServerOptions& options) {
+  if (options.tls_cert_file.empty() != options.tls_key_file.empty()) {
+    throw std::runtime_error("--tls-cert and --tls-key must be given together");
+  }
+  if (options.tls_cert_file.empty()) return grpc::InsecureServerCredentials();
+  grpc::SslServerCredentialsOptions ssl;
+  ssl.pem_key_cert_pairs.push_back(
+      {ReadFile(options.tls_key_file), ReadFile(options.tls_cert_file)});
+  return grpc::SslServerCredentials(ssl);
+}
+
+constexpr int kMaxMessageBytes = 64 << 20;  // a spec with a long track table
+
+}  // namespace
+
+ServiceHost::ServiceHost(ServerOptions options) : options_(std::move(options)) {}
+
+ServiceHost::~ServiceHost() { Shutdown(std::chrono::milliseconds(0)); }
+
+void ServiceHost::Start() {
+  store_ = std::make_unique<jobs::JobStore>(options_.data_dir);
+  hub_ = std::make_unique<jobs::EventHub>();
+  runner_ = std::make_unique<jobs::JobRunner>(*store_, *hub_, jobs::DefaultJobKinds(),
+                                              options_.runner);
+  const auto [interrupted, requeued] = runner_->Recover();
+  if (interrupted || requeued) {
+    spdlog::info("recovered the store: {} job(s) interrupted, {} re-queued", interrupted, requeued);
+  }
+  service_ = std::make_unique<JobServiceImpl>(*store_, *hub_, *runner_, TokenAuth(options_.token));
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  if (!options_.listen.empty()) {
+    builder.AddListeningPort(options_.listen, Credentials(options_), &port_);
+  }
+  builder.SetMaxReceiveMessageSize(kMaxMessageBytes);
+  builder.RegisterService(service_.get());
+  server_ = builder.BuildAndStart();
+  if (!server_ || (!options_.listen.empty() && port_ == 0)) {
+    throw std::runtime_error("cannot listen on " + options_.listen);
+  }
+  server_->GetHealthCheckService()->SetServingStatus(true);
+  runner_->Start();
+}
+
+std::shared_ptr<grpc::Channel> ServiceHost::InProcessChannel() {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(kMaxMessageBytes);
+  args.SetMaxSendMessageSize(kMaxMessageBytes);
+  return server_->InProcessChannel(args);
+}
+
+void ServiceHost::Shutdown(std::chrono::milliseconds grace) {
+  if (shut_down_ || !server_) return;
+  shut_down_ = true;
+  server_->GetHealthCheckService()->SetServingStatus(false);
+  spdlog::info("shutting down: no new jobs, {} running get {} ms to finish", runner_->running(),
+               grace.count());
+  runner_->Drain(grace);
+  // Watch streams of finished jobs have ended; idle ones are cancelled.
+  server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(1));
+  server_->Wait();
+  spdlog::info("server stopped");
+}
+
+}  // namespace railstab::server

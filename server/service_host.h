@@ -1,0 +1,60 @@
+// Everything a railstab server is, in one object: the job store, runner and
+// event hub under a data folder, the JobService, health checking and
+// reflection, on a TCP port and/or in process. `railstab-server` runs one
+// on --listen; `railstab run` without --server runs one in process, so both
+// go through the same service code.
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <grpcpp/channel.h>
+#include <grpcpp/server.h>
+
+#include "jobs/job_runner.h"
+
+namespace railstab::server {
+
+struct ServerOptions {
+  std::string listen = "127.0.0.1:50051";  // empty: in-process only
+  std::filesystem::path data_dir = "railstab-data";
+  jobs::RunnerOptions runner;
+  std::string tls_cert_file;  // with tls_key_file: serve TLS
+  std::string tls_key_file;
+  std::string token;          // non-empty: bearer-token auth
+};
+
+class JobServiceImpl;
+
+class ServiceHost {
+ public:
+  explicit ServiceHost(ServerOptions options);
+  ~ServiceHost();
+  ServiceHost(const ServiceHost&) = delete;
+  ServiceHost& operator=(const ServiceHost&) = delete;
+
+  // Recovers the store, starts the workers and the server. Throws when the
+  // port cannot be bound.
+  void Start();
+  // The bound port (useful with --listen HOST:0); 0 when in-process only.
+  int port() const { return port_; }
+  std::shared_ptr<grpc::Channel> InProcessChannel();
+
+  // Health NOT_SERVING and no new jobs; running jobs get `grace` to finish,
+  // then are recorded INTERRUPTED; then the server stops. Idempotent.
+  void Shutdown(std::chrono::milliseconds grace);
+
+ private:
+  ServerOptions options_;
+  std::unique_ptr<jobs::JobStore> store_;
+  std::unique_ptr<jobs::EventHub> hub_;
+  std::unique_ptr<jobs::JobRunner> runner_;
+  std::unique_ptr<JobServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  bool shut_down_ = false;
+};
+
+}  // namespace railstab::server

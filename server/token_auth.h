@@ -1,0 +1,27 @@
+// Bearer-token authentication: with a token configured, a call must carry
+// the metadata "authorization: Bearer <token>". Checked at the start of
+// every JobService method; the health and reflection services stay open so
+// that probes and tools work without the secret.
+#pragma once
+
+#include <string>
+
+#include <grpcpp/server_context.h>
+
+namespace railstab::server {
+
+class TokenAuth {
+ public:
+  explicit TokenAuth(std::string token) : token_(std::move(token)) {}
+  bool enabled() const { return !token_.empty(); }
+  grpc::Status Check(const grpc::CallbackServerContext& context) const;
+
+ private:
+  std::string token_;
+};
+
+// Reads a token file (surrounding whitespace dropped); throws if unreadable
+// or empty.
+std::string ReadTokenFile(const std::string& path);
+
+}  // namespace railstab::server

@@ -1,0 +1,89 @@
+// Durable job store under a data folder:
+//   DATA/railstab.db       SQLite (WAL): the job table and every job's events
+//   DATA/jobs/<id>/        the job's result files
+// A job row holds its Job record (without spec) and its spec separately, so
+// listing never loads track rows. Each update of a job and the event that
+// announces it are one transaction: the record and the event log never
+// disagree, even after a kill -9.
+//
+// Resumable jobs (optimisations) keep their latest checkpoint in a third
+// table, written in the same transaction as the events of the step it ends;
+// it is deleted with the update that finishes the job (any terminal state
+// but INTERRUPTED).
+//
+// Thread-safe: one connection for writes and one for reads (WAL lets readers
+// run beside the writer), each behind its own mutex.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "railstab/v1/job_service.pb.h"
+
+namespace railstab::jobs {
+
+class SqliteDb;
+
+// The state a resumable job needs to continue after `step` (for an
+// optimisation: the generation), opaque to the store.
+struct StoredCheckpoint {
+  std::int64_t step = 0;
+  std::string data;
+};
+
+struct ListQuery {
+  std::vector<v1::JobState> states;  // empty: any
+  std::vector<std::string> kinds;    // empty: any
+  int page_size = 50;                // clamped to [1, 500]
+  std::string page_token;            // opaque, from ListPage
+};
+
+struct ListPage {
+  std::vector<v1::Job> jobs;
+  std::string next_page_token;  // empty when there are no more
+};
+
+class JobStore {
+ public:
+  explicit JobStore(const std::filesystem::path& data_dir);
+  ~JobStore();
+  JobStore(const JobStore&) = delete;
+  JobStore& operator=(const JobStore&) = delete;
+
+  const std::filesystem::path& data_dir() const { return data_dir_; }
+  // DATA/jobs/<id>; created by CreateJob.
+  std::filesystem::path JobFolder(std::string_view id) const;
+
+  // Inserts a new job (its id must be new) with its first event.
+  void CreateJob(const v1::Job& job, const v1::JobSpec& spec, const v1::JobEvent& event);
+  // Replaces the job's record and appends the events, in one transaction,
+  // with the job's new checkpoint when given.
+  void UpdateJob(const v1::Job& job, const std::vector<v1::JobEvent>& events,
+                 const StoredCheckpoint* checkpoint = nullptr);
+  std::optional<StoredCheckpoint> GetCheckpoint(std::string_view id) const;
+
+  std::optional<v1::Job> GetJob(std::string_view id, bool include_spec = false) const;
+  std::optional<v1::JobSpec> GetSpec(std::string_view id) const;
+  ListPage ListJobs(const ListQuery& query) const;
+  // Ids of the jobs in `state`, oldest first.
+  std::vector<std::string> JobIdsInState(v1::JobState state) const;
+
+  // Events with sequence >= from_sequence, in order, at most `limit`.
+  std::vector<v1::JobEvent> ReadEvents(std::string_view id, std::uint64_t from_sequence,
+                                       std::size_t limit) const;
+
+ private:
+  std::filesystem::path data_dir_;
+  mutable std::mutex write_mutex_;
+  std::unique_ptr<SqliteDb> write_db_;
+  mutable std::mutex read_mutex_;
+  std::unique_ptr<SqliteDb> read_db_;
+};
+
+}  // namespace railstab::jobs

@@ -1,0 +1,94 @@
+#include "jobs/result_files.h"
+
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace railstab::jobs {
+namespace {
+
+void Put(std::ostream& out, const fmt::memory_buffer& buffer) {
+  out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+}
+
+}  // namespace
+
+void WriteFileAtomically(const std::filesystem::path& path, const FileWriter& write) {
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  try {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    write(out);
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw;
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void WriteEigenvaluesCsv(std::ostream& out, const std::vector<EigenvalueRow>& rows) {
+  out << "system,speed,real,imag,frequency_hz,damping_ratio,structural\n";
+  fmt::memory_buffer line;
+  for (const EigenvalueRow& r : rows) {
+    line.clear();
+    fmt::format_to(std::back_inserter(line), "{},{},{},{},{},{},{}\n", r.system, r.speed,
+                   r.s.real(), r.s.imag(), r.frequency_hz, r.damping_ratio, r.structural ? 1 : 0);
+    Put(out, line);
+  }
+}
+
+void WriteFrequencyResponseCsv(std::ostream& out, const std::vector<FrequencyResponseRow>& rows) {
+  out << "system,frequency_hz,output,magnitude,phase_deg\n";
+  fmt::memory_buffer line;
+  for (const FrequencyResponseRow& r : rows) {
+    line.clear();
+    fmt::format_to(std::back_inserter(line), "{},{},{},{},{}\n", r.system, r.frequency_hz,
+                   r.output, r.magnitude(), r.phase_deg());
+    Put(out, line);
+  }
+}
+
+void WriteParetoCsv(std::ostream& out, const std::vector<ParetoPoint>& points) {
+  out << "kp,ki,kd,y_s,phi_s\n";
+  fmt::memory_buffer line;
+  for (const ParetoPoint& p : points) {
+    line.clear();
+    fmt::format_to(std::back_inserter(line), "{},{},{},{},{}\n", p.kp, p.ki, p.kd, p.y_s,
+                   p.phi_s);
+    Put(out, line);
+  }
+}
+
+void WriteGenerationsCsv(std::ostream& out, const std::vector<GenerationRow>& rows) {
+  out << "generation,evaluations,hypervolume,best_y_s,best_phi_s,elapsed_s\n";
+  fmt::memory_buffer line;
+  for (const GenerationRow& r : rows) {
+    line.clear();
+    fmt::format_to(std::back_inserter(line), "{},{},{},{},{},{}\n", r.generation, r.evaluations,
+                   r.hypervolume, r.best_y_s, r.best_phi_s, r.elapsed_s);
+    Put(out, line);
+  }
+}
+
+std::vector<v1::ResultFile> ListResultFiles(const std::filesystem::path& folder) {
+  std::vector<v1::ResultFile> files;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    if (!entry.is_regular_file() || entry.path().extension() == ".tmp") continue;
+    v1::ResultFile file;
+    file.set_name(entry.path().filename().string());
+    file.set_size_bytes(entry.file_size());
+    files.push_back(std::move(file));
+  }
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return a.name() < b.name(); });
+  return files;
+}
+
+}  // namespace railstab::jobs

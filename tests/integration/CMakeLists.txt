@@ -1,0 +1,19 @@
+# Integration tests: the real railstab-server on a free loopback port, driven
+# by the real CLI and a C++ client. Label `integration`; each test has a
+# timeout. Run: ctest --test-dir BUILD -L integration
+add_executable(railstab_integration_tests
+  harness.cc
+  service_round_trip_test.cc
+  service_concurrency_test.cc
+  service_lifecycle_test.cc
+  service_validation_test.cc
+  service_auth_test.cc)
+target_link_libraries(railstab_integration_tests PRIVATE
+  railstab_client GTest::gtest GTest::gtest_main)
+target_compile_definitions(railstab_integration_tests PRIVATE
+  RAILSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RAILSTAB_SERVER_BIN="$<TARGET_FILE:railstab-server>"
+  RAILSTAB_CLI_BIN="$<TARGET_FILE:railstab>")
+add_dependencies(railstab_integration_tests railstab-server railstab)
+gtest_discover_tests(railstab_integration_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS integration TIMEOUT 120)
