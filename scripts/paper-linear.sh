@@ -9,16 +9,17 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
 railstab=$build/client/railstab
-if [ ! -x "$railstab" ]; then
-  cmake -S "$root" -B "$build" -G Ninja -DRAILSTAB_BUILD_BENCH=OFF
-  cmake --build "$build" -j2 --target railstab
+bash "$root/scripts/install-deps.sh"
+if [ ! -f "$build/build.ninja" ]; then
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 fi
+cmake --build "$build" -j "$(nproc)" --target railstab
 out=$root/out/paper-linear
 mkdir -p "$out"
 for case in paper_passive paper_table1_tau0 paper_table1_tau30; do
   echo "== $case"
-  "$railstab" run "$root/examples/$case.json" --data "$out/data" --out "$out/$case" 2>/dev/null
+  "$railstab" run "$root/examples/$case.json" --data "$out/data" --out "$out/$case"
 done
 echo "== analysis_200_450kmh"
 "$railstab" run "$root/examples/analysis_200_450kmh.json" --data "$out/data" \
-  --out "$out/analysis_200_450kmh" 2>/dev/null
+  --out "$out/analysis_200_450kmh"

@@ -199,7 +199,7 @@ LinearSimulationConfig ValidatedLinearSimulation(std::string_view prefix,
   if (config.track.source == TrackConfig::Source::kTable) {
     // The library checks this too, but only once the run starts; the spec
     // must be rejected at the door.
-    const std::string field = Field(prefix, "track");
+    const std::string field = Field(prefix, "track.file");
     TabulatedIrregularity table(config.track.distance, config.track.alignment, field);
     const double b = config.bogie.half_wheelbase;
     table.RequireCovers(-b, config.speed * config.duration + b, field);

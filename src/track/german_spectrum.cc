@@ -9,14 +9,9 @@
 #include "core/errors.h"
 #include "track/track_irregularity.h"
 
-// The bin amplitudes feed every sample, and the spec asks for the same signal
-// on every machine: no fused multiply-add unless written as std::fma (compilers
-// otherwise contract a * b + c where the target has FMA, and round differently).
-#if defined(__clang__)
-#pragma clang fp contract(off)
-#elif defined(__GNUC__)
-#pragma GCC optimize("fp-contract=off")
-#endif
+// Same signal on every machine (spec §3): the build turns off fused
+// multiply-add contraction (-ffp-contract=off, CMakeLists.txt); an fma here
+// is written as std::fma.
 
 namespace railstab {
 namespace {

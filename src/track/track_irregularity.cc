@@ -13,13 +13,9 @@
 #include "core/errors.h"
 #include "core/validate.h"
 
-// Same signal on every machine (spec §3): no fused multiply-add unless written
-// as std::fma; compilers otherwise contract a * b + c on FMA targets.
-#if defined(__clang__)
-#pragma clang fp contract(off)
-#elif defined(__GNUC__)
-#pragma GCC optimize("fp-contract=off")
-#endif
+// Same signal on every machine (spec §3): the build turns off fused
+// multiply-add contraction (-ffp-contract=off, CMakeLists.txt); an fma here
+// is written as std::fma.
 
 namespace railstab {
 namespace {

@@ -6,17 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include "series_column.h"
+
 #include "reference_integrator.h"
 #include "solve/linear_simulation.h"
 
 namespace railstab {
 namespace {
 
-const std::vector<double>& Column(const TimeSeries& s, const std::string& name) {
-  const auto it = std::find(s.columns.begin(), s.columns.end(), name);
-  EXPECT_NE(it, s.columns.end()) << name;
-  return s.values[it - s.columns.begin()];
-}
+using testing::Column;
 
 double RelativeError(const std::vector<double>& a, const std::vector<double>& ref) {
   double diff = 0, scale = 0;

@@ -9,17 +9,15 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include "series_column.h"
+
 #include "core/errors.h"
 #include "solve/linear_simulation.h"
 
 namespace railstab {
 namespace {
 
-const std::vector<double>& Column(const TimeSeries& s, const std::string& name) {
-  const auto it = std::find(s.columns.begin(), s.columns.end(), name);
-  EXPECT_NE(it, s.columns.end()) << name;
-  return s.values[it - s.columns.begin()];
-}
+using testing::Column;
 
 double MaxRealPart(double speed) {
   const LinearBogie b(BogieParameters::Paper(), speed, InputModel::kContact);
