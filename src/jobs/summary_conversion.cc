@@ -4,6 +4,18 @@
 
 namespace railstab::jobs {
 
+namespace {
+
+// Sets the field named like the channel, through the descriptor so that the
+// channel names live in one place (the simulation's columns).
+void SetChannelFigure(v1::ChannelFigures& figures, const std::string& channel, double value) {
+  const auto* field = figures.GetDescriptor()->FindFieldByName(channel);
+  if (field == nullptr) return;
+  figures.GetReflection()->SetDouble(&figures, field, value);
+}
+
+}  // namespace
+
 v1::LinearSimulationSummary ToProto(const LinearSimulationSummary& s) {
   v1::LinearSimulationSummary out;
   out.set_y_s(s.y_s);
@@ -15,6 +27,8 @@ v1::LinearSimulationSummary ToProto(const LinearSimulationSummary& s) {
     channel->set_unit(c.unit);
     channel->set_rms(c.rms);
     channel->set_max_abs(c.max_abs);
+    SetChannelFigure(*out.mutable_rms(), c.name, c.rms);
+    SetChannelFigure(*out.mutable_max_abs(), c.name, c.max_abs);
   }
   out.set_actuator_force_rms(s.actuator_force_rms);
   out.set_actuator_force_peak(s.actuator_force_peak);

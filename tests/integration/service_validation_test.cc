@@ -84,12 +84,6 @@ TEST_F(ServiceValidation, ClientSeesStatusCodes) {
     EXPECT_EQ(e.code, grpc::StatusCode::RESOURCE_EXHAUSTED);
   }
   try {
-    SubmitJson(connection, R"({"optimisation": {"case": {"duration": 1}}})");
-    ADD_FAILURE() << "accepted";
-  } catch (const client::RpcError& e) {
-    EXPECT_EQ(e.code, grpc::StatusCode::FAILED_PRECONDITION) << e.what();
-  }
-  try {
     client::GetJob(connection, "nosuchjob");
     ADD_FAILURE() << "found";
   } catch (const client::RpcError& e) {

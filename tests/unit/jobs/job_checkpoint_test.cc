@@ -1,6 +1,8 @@
 // Checkpoints in the job store: stored with the update that ends a step,
 // replaced by the next, kept while the job may resume (QUEUED, RUNNING,
 // INTERRUPTED), deleted with the update that finishes it, and durable.
+#include <unistd.h>
+
 #include <filesystem>
 
 #include <gtest/gtest.h>

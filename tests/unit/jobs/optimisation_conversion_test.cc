@@ -2,6 +2,7 @@
 // defaults, given ones carried over, the library's checks and the server's
 // limits name the field; the summary, the watch event and the result files
 // carry the library's report unchanged.
+#include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -168,6 +169,24 @@ TEST(OptimisationConversion, CsvFilesReadBackExactly) {
   EXPECT_EQ(generations.str(),
             "generation,evaluations,hypervolume,best_y_s,best_phi_s,elapsed_s\n"
             "0,16,1e-05,0.007,0.002,0.5\n");
+}
+
+TEST(OptimisationConversion, PaperExamplesAreThePapersStudy) {
+  for (const auto& [file, delay] : {std::pair{"paper_optimisation_tau0.json", 0.0},
+                                    std::pair{"paper_optimisation_tau30.json", 0.03}}) {
+    std::ifstream in(std::string(RAILSTAB_SOURCE_DIR) + "/examples/" + file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const OptimisationConfig c = Validated(text.str());
+    EXPECT_EQ(c.population, 2000) << file;
+    EXPECT_EQ(c.generations, 100) << file;
+    EXPECT_EQ(c.case_config.speed, 100) << file;
+    EXPECT_EQ(c.case_config.duration, 8) << file;
+    EXPECT_EQ(c.case_config.controller->delay, delay) << file;
+    EXPECT_TRUE(c.case_config.controller->shared_gains) << file;
+    EXPECT_EQ(c.kp_range.hi, 200) << file;
+    EXPECT_EQ(c.objective_mode, ObjectiveMode::kTimeDomain) << file;
+  }
 }
 
 }  // namespace
