@@ -65,8 +65,7 @@ DiscretePlant Discretise(const ContinuousPlant& p, double T, double delay) {
   } else {
     const double delta = d.delay.remainder;
     const auto [phi_rest, gamma_rest] = HoldBlocks(p, T - delta);
-    const auto [phi_first, gamma_first] = HoldBlocks(p, delta);
-    (void)phi_first;
+    const Eigen::MatrixXd gamma_first = HoldBlocks(p, delta).second;
     d.G_new = gamma_rest;
     d.G_old = phi_rest * gamma_first;
   }
