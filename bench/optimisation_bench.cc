@@ -3,6 +3,7 @@
 //
 //   optimisation_bench overhead                       pagmo nsga2 vs own step
 //   optimisation_bench run MODE POP GEN THREADS       MODE = time | spectral
+//   optimisation_bench parts                          per-candidate costs
 //
 // e.g. `optimisation_bench run time 2000 100 2`. Prints wall time,
 // evaluations per second and per second per thread; the machine load is
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <random>
 #include <string>
@@ -20,6 +22,7 @@
 #include <pagmo/problem.hpp>
 #include <pagmo/utils/multi_objective.hpp>
 
+#include "optimise/candidate_evaluator.h"
 #include "optimise/nondominated_sort.h"
 #include "optimise/pid_optimisation.h"
 
@@ -119,16 +122,63 @@ void Run(const std::string& mode, int population, int generations, int threads) 
   std::printf("load after: %s\n", Load().c_str());
 }
 
+// Per-candidate cost of each stage on the paper case (30 ms, IDEAL), over
+// the same random candidates from the default box.
+void Parts() {
+  railstab::OptimisationConfig c;
+  c.case_config.controller = railstab::ControllerConfig{};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 200);
+  std::vector<railstab::Decision> xs(400);
+  for (auto& x : xs) x = {u(rng), u(rng), u(rng)};
+  std::printf("load before: %s\n", Load().c_str());
+  for (const auto mode : {railstab::ObjectiveMode::kSpectral, railstab::ObjectiveMode::kTimeDomain}) {
+    c.objective_mode = mode;
+    auto t = Clock::now();
+    const railstab::CandidateEvaluator e(c);
+    std::printf("%s setup: %.3f s, screen grid %zu points\n",
+                mode == railstab::ObjectiveMode::kSpectral ? "spectral" : "time", Since(t),
+                e.screen().grid_points());
+    // CPU time of this (single) thread, so that other load on the machine
+    // inflates the figure less than wall time would.
+    auto time = [&](const char* what, auto&& f) {
+      const std::clock_t c0 = std::clock();
+      int reps = 0;
+      double sink = 0;
+      do {
+        for (const auto& x : xs) sink += f(x);
+        ++reps;
+      } while (std::clock() - c0 < CLOCKS_PER_SEC);
+      const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      std::printf("  %-22s %9.1f us CPU/candidate (checksum %g)\n", what,
+                  1e6 * cpu / (reps * static_cast<double>(xs.size())), sink / reps);
+    };
+    if (mode == railstab::ObjectiveMode::kSpectral) {
+      time("screen", [&](const railstab::Decision& x) {
+        const auto k = e.Controller(x);
+        return e.screen().Check(k.lateral, k.yaw_gains()).stable ? 1.0 : 0.0;
+      });
+      time("exact eigenvalues", [&](const railstab::Decision& x) {
+        return e.ExactlyStable(x) ? 1.0 : 0.0;
+      });
+    }
+    time("objectives", [&](const railstab::Decision& x) { return e.Objectives(x)[0]; });
+  }
+  std::printf("load after: %s\n", Load().c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string what = argc > 1 ? argv[1] : "overhead";
   if (what == "overhead") {
     Overhead();
+  } else if (what == "parts") {
+    Parts();
   } else if (what == "run" && argc == 6) {
     Run(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
   } else {
-    std::fprintf(stderr, "usage: %s overhead | run time|spectral POP GEN THREADS\n", argv[0]);
+    std::fprintf(stderr, "usage: %s overhead | parts | run time|spectral POP GEN THREADS\n", argv[0]);
     return 2;
   }
   return 0;
