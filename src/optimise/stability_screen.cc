@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/complex_product.h"
+
 namespace railstab {
 
 namespace {
@@ -26,6 +28,7 @@ bool SmallTurn(Complex a, Complex b) {
   const double dot = a.real() * b.real() + a.imag() * b.imag();
   return dot > 0 && dot * dot > 0.25 * std::norm(a) * std::norm(b);  // cos > 1/2, no sqrt
 }
+
 
 double RelativeChange(Complex a, Complex b) {
   const double scale = std::max(std::abs(a), std::abs(b));
@@ -55,6 +58,42 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
     const double r = std::abs(eig[i]);
     if (r > 1) ++open_loop_unstable_;
     if (std::abs(r - 1) < 1e-12) degenerate_ = true;
+  }
+  // Schur form of M (header): Phi = U T U^*, T upper triangular.
+  {
+    const Eigen::ComplexSchur<Eigen::MatrixXcd> schur(phi_);
+    const Eigen::MatrixXcd& U = schur.matrixU();
+    const Eigen::Matrix2cd alloc = alloc_.cast<Complex>();
+    schur_t_ = schur.matrixT();
+    left_.resize(2, n_);
+    left_.row(0) = -scale_y_ * U.row(ContinuousPlant::kFrameLateral);
+    left_.row(1) = -scale_psi_ * U.row(ContinuousPlant::kFrameYaw);
+    r_new_ = U.adjoint() * g_new_ * alloc;
+    r_old_ = U.adjoint() * g_old_ * alloc;
+  }
+  // Modal form (header), kept only where it reproduces the Schur form to
+  // 1e-9 of M's largest magnitude on ~300 angles.
+  {
+    const Eigen::EigenSolver<Eigen::MatrixXd> es(d.Phi, true);
+    const Eigen::MatrixXcd V = es.eigenvectors();
+    const Eigen::Matrix2cd alloc = alloc_.cast<Complex>();
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(V);
+    lambda_ = es.eigenvalues();
+    modal_left_.resize(2, n_);
+    modal_left_.row(0) = -scale_y_ * V.row(ContinuousPlant::kFrameLateral);
+    modal_left_.row(1) = -scale_psi_ * V.row(ContinuousPlant::kFrameYaw);
+    modal_new_ = lu.solve(g_new_) * alloc;
+    modal_old_ = lu.solve(g_old_) * alloc;
+    std::vector<double> probe;
+    for (int i = 0; i <= 40; ++i) probe.push_back(kThetaMin * std::pow(1e-2 / kThetaMin, i / 40.0));
+    for (int i = 1; i <= 256; ++i) probe.push_back(std::numbers::pi * i / 256);
+    double scale = 0, error = 0;
+    for (const double theta : probe) {
+      const Eigen::Matrix2cd a = ModalResponse(theta), b = SchurResponse(theta);
+      scale = std::max(scale, b.cwiseAbs().maxCoeff());
+      error = std::max(error, (a - b).cwiseAbs().maxCoeff());
+    }
+    modal_ = std::isfinite(error) && error <= 1e-9 * scale;
   }
 
   // Base grid: logarithmic towards z = 1 (integrator, actuator zeros), uniform
@@ -93,41 +132,126 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
   }
 }
 
-StabilityScreen::Point StabilityScreen::Evaluate(double theta) const {
+Eigen::Matrix2cd StabilityScreen::DirectResponse(double theta) const {
   const Complex z = std::polar(1.0, theta);
-  const Complex zinv = 1.0 / z;
+  const Complex zinv = std::conj(z);
   const Eigen::MatrixXcd lhs = z * Eigen::MatrixXcd::Identity(n_, n_) - phi_;
-  const Eigen::MatrixXcd rhs = (g_new_ + zinv * g_old_) * std::pow(zinv, d_);
+  const Eigen::MatrixXcd rhs = (g_new_ + zinv * g_old_) * std::polar(1.0, -d_ * theta);
   const Eigen::MatrixXcd x = lhs.partialPivLu().solve(rhs);
   Eigen::Matrix2cd p;
   p.row(0) = -scale_y_ * x.row(ContinuousPlant::kFrameLateral);
   p.row(1) = -scale_psi_ * x.row(ContinuousPlant::kFrameYaw);
-  const Eigen::Matrix2cd m = p * alloc_.cast<Complex>();
+  return p * alloc_.cast<Complex>();
+}
+
+Eigen::Matrix2cd StabilityScreen::Response(double theta) const {
+  return modal_ ? ModalResponse(theta) : SchurResponse(theta);
+}
+
+Eigen::Matrix2cd StabilityScreen::ModalResponse(double theta) const {
+  const Complex z = std::polar(1.0, theta);
+  const Complex zinv = std::conj(z);
+  Complex m00 = 0, m01 = 0, m10 = 0, m11 = 0;
+  for (int i = 0; i < n_; ++i) {
+    const Complex c = 1.0 / (z - lambda_[i]);
+    const Complex r0 = Mul(c, modal_new_(i, 0) + Mul(zinv, modal_old_(i, 0)));
+    const Complex r1 = Mul(c, modal_new_(i, 1) + Mul(zinv, modal_old_(i, 1)));
+    m00 += Mul(modal_left_(0, i), r0);
+    m01 += Mul(modal_left_(0, i), r1);
+    m10 += Mul(modal_left_(1, i), r0);
+    m11 += Mul(modal_left_(1, i), r1);
+  }
+  Eigen::Matrix2cd m;
+  m << m00, m01, m10, m11;
+  return m * std::polar(1.0, -d_ * theta);
+}
+
+Eigen::Matrix2cd StabilityScreen::SchurResponse(double theta) const {
+  const Complex z = std::polar(1.0, theta);
+  const Complex zinv = std::conj(z);
+  // Back substitution in (zI - T) x = r_new + z^-1 r_old, two columns.
+  constexpr int kMax = 32;  // states; the plant has 12 or 16
+  if (n_ > kMax) return DirectResponse(theta);
+  Eigen::Matrix<Complex, Eigen::Dynamic, 2, 0, kMax, 2> x(n_, 2);
+  for (int i = n_ - 1; i >= 0; --i) {
+    Complex x0 = r_new_(i, 0) + Mul(zinv, r_old_(i, 0));
+    Complex x1 = r_new_(i, 1) + Mul(zinv, r_old_(i, 1));
+    for (int j = i + 1; j < n_; ++j) {
+      x0 += Mul(schur_t_(i, j), x(j, 0));
+      x1 += Mul(schur_t_(i, j), x(j, 1));
+    }
+    const Complex pivot = 1.0 / (z - schur_t_(i, i));
+    x(i, 0) = Mul(x0, pivot);
+    x(i, 1) = Mul(x1, pivot);
+  }
+  const Eigen::Matrix2cd m = left_ * x;
+  return m * std::polar(1.0, -d_ * theta);
+}
+
+StabilityScreen::Point StabilityScreen::Evaluate(double theta) const {
+  return MakePoint(theta, Response(theta));
+}
+
+StabilityScreen::Point StabilityScreen::MakePoint(double theta, const Eigen::Matrix2cd& m) const {
+  const Complex z = std::polar(1.0, theta);
+  const Complex zinv = std::conj(z);
   Point out;
   out.m11 = m(0, 0);
   out.m12 = m(0, 1);
   out.m21 = m(1, 0);
   out.m22 = m(1, 1);
+  out.tr = m(0, 0) + m(1, 1);
+  out.det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
   out.w = (z - 1.0) * zinv;
+  out.w2 = out.w * out.w;
   out.b_int = theta == 0 ? Complex(0) : T_ * z / (z - 1.0);  // unused at z = 1
   out.b_der = (z - 1.0) / ((Tf_ + T_) * z - Tf_);
+  out.wb = out.w * out.b_der;
   return out;
 }
 
+// Row j of (I - diag(D) M) is w_j e_j - D_j M_j, with w_j = (z-1)/z when
+// channel j integrates into an ideal actuator (see the header), else 1 and
+// D_j the PID times w_j. Expanded:
+//   det = w1 w2 - w2 D1 m11 - w1 D2 m22 + D1 D2 det(M).
+StabilityScreen::Terms StabilityScreen::Expand(const Point& p, const PidGains& lat,
+                                               const PidGains& yaw) const {
+  const bool w1 = lat.ki != 0 && !inertial_, w2 = yaw.ki != 0 && !inertial_;
+  const Complex d1 = Pid(p, lat, w1), d2 = Pid(p, yaw, w2);
+  Terms t;
+  t.ww = w1 && w2 ? p.w2 : w1 || w2 ? p.w : Complex(1.0);
+  t.a = w2 ? Mul(p.w, Mul(d1, p.m11)) : Mul(d1, p.m11);
+  t.b = w1 ? Mul(p.w, Mul(d2, p.m22)) : Mul(d2, p.m22);
+  t.c = Mul(Mul(d1, d2), p.det);
+  return t;
+}
+
+Complex StabilityScreen::Pid(const Point& p, const PidGains& g, bool weighted) const {
+  if (weighted) return g.kp * p.w + g.kd * p.wb + g.ki * T_;
+  return g.kp + g.ki * p.b_int + g.kd * p.b_der;
+}
+
 Complex StabilityScreen::Wound(const Point& p, const PidGains& lat, const PidGains& yaw) const {
-  // Row j of (I - diag(D) M), times w when channel j integrates into an ideal
-  // actuator (see the header).
-  auto row = [&](const PidGains& g, Complex& weight) -> Complex {
-    if (g.ki != 0 && !inertial_) {
-      weight = p.w;
-      return g.kp * p.w + g.ki * T_ + g.kd * p.w * p.b_der;
-    }
-    weight = 1.0;
-    return g.kp + (g.ki != 0 ? g.ki * p.b_int : 0.0) + g.kd * p.b_der;
-  };
-  Complex w1, w2;
-  const Complex d1 = row(lat, w1), d2 = row(yaw, w2);
-  return (w1 - d1 * p.m11) * (w2 - d2 * p.m22) - d1 * d2 * p.m12 * p.m21;
+  if (&lat == &yaw || (lat.kp == yaw.kp && lat.ki == yaw.ki && lat.kd == yaw.kd)) {
+    // Shared gains, the hot path: det = w^2 - w D tr(M) + D^2 det(M).
+    const bool w = lat.ki != 0 && !inertial_;
+    const Complex d = Pid(p, lat, w);
+    const Complex dtr = Mul(d, p.tr);
+    return (w ? p.w2 - Mul(p.w, dtr) : 1.0 - dtr) + Mul(Mul(d, d), p.det);
+  }
+  const Terms t = Expand(p, lat, yaw);
+  return t.ww - t.a - t.b + t.c;
+}
+
+double StabilityScreen::Margin(const PidGains& lat, const PidGains& yaw) const {
+  double worst = 1;
+  for (std::size_t i = 1; i < grid_.size(); ++i) {
+    const Terms t = Expand(grid_[i], lat, yaw);
+    const double scale =
+        std::max({std::norm(t.ww), std::norm(t.a), std::norm(t.b), std::norm(t.c)});
+    if (scale > 0) worst = std::min(worst, std::sqrt(std::norm(t.ww - t.a - t.b + t.c) / scale));
+  }
+  return worst;
 }
 
 ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) const {

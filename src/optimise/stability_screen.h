@@ -10,7 +10,15 @@
 //   det(zI - A_cl) = det(zI - A_ol) det(I - diag(D) M)
 //
 // M is gain-independent and precomputed on an adaptive theta grid once per
-// case, so a candidate costs a few complex products per grid point.
+// case, so a candidate costs a few complex products per grid point. Off the
+// grid (refinement) M comes from the modal form Phi = V diag(lambda) V^-1,
+//   M(z) = z^-d sum_i L_i (R_new,i + z^-1 R_old,i) / (z - lambda_i),
+// a few products per mode, when it reproduces the complex Schur form
+// Phi = U T U^* to 1e-9; otherwise (the nearly repeated actuator modes of
+// INERTIAL make V poor) from the Schur form itself,
+//   M(z) = z^-d (E U) (zI - T)^-1 U^* (G_new + z^-1 G_old) A,
+// one triangular back substitution with a unitary U. Both replace an n x n
+// complex LU factorisation per point.
 // The integrator pole at z = 1 lies on the contour; for IDEAL actuators each
 // integrating channel's row is multiplied by w = (z-1)/z, which removes the
 // pole and adds one at z = 0 (inside), so the function wound is smooth and
@@ -54,18 +62,38 @@ class StabilityScreen {
 
   ScreenVerdict Check(const PidGains& lateral, const PidGains& yaw) const;
 
+  // How close the wound function comes to 0 on the grid, relative to the
+  // size of its terms: min over grid points of |det| / max(|w1 w2|,
+  // |w2 D1 m11|, |w1 D2 m22|, |D1 D2 det M|). A value near 1 means no term
+  // nearly cancels anywhere; a small one means a closed-loop root near the
+  // unit circle, where a coarse contour could miss an encirclement.
+  double Margin(const PidGains& lateral, const PidGains& yaw) const;
+
   int open_loop_unstable() const { return open_loop_unstable_; }
   // True when an open-loop pole lies on the unit circle: no verdict possible.
   bool degenerate() const { return degenerate_; }
   std::size_t grid_points() const { return theta_.size(); }
+  // M(e^{i theta}) as the screen computes it, and by a direct LU solve of
+  // the full system (for tests).
+  Eigen::Matrix2cd Response(double theta) const;
+  Eigen::Matrix2cd DirectResponse(double theta) const;
+  bool modal() const { return modal_; }  // the modal form is in use
 
  private:
   using Complex = std::complex<double>;
   struct Point {
-    Complex m11, m12, m21, m22;  // M(z)
-    Complex w, b_int, b_der;     // (z-1)/z, T z/(z-1), (z-1)/((Tf+T) z - Tf)
+    Complex m11, m12, m21, m22;        // M(z)
+    Complex tr, det;                   // its trace and determinant
+    Complex w, w2, b_int, b_der, wb;   // w = (z-1)/z, w^2, T z/(z-1),
+                                       // (z-1)/((Tf+T) z - Tf), w b_der
   };
   Point Evaluate(double theta) const;
+  Point MakePoint(double theta, const Eigen::Matrix2cd& m) const;
+  struct Terms {
+    Complex ww, a, b, c;  // the wound function is ww - a - b + c (see .cc)
+  };
+  Complex Pid(const Point& p, const PidGains& g, bool weighted) const;
+  Terms Expand(const Point& p, const PidGains& lat, const PidGains& yaw) const;
   Complex Wound(const Point& p, const PidGains& lat, const PidGains& yaw) const;
 
   Eigen::MatrixXcd phi_, g_new_, g_old_;
@@ -75,6 +103,15 @@ class StabilityScreen {
   bool inertial_;
   int open_loop_unstable_ = 0;
   bool degenerate_ = false;
+  Eigen::Matrix2cd ModalResponse(double theta) const;
+  Eigen::Matrix2cd SchurResponse(double theta) const;
+  bool modal_ = false;
+  Eigen::VectorXcd lambda_;            // eigenvalues of Phi
+  Eigen::MatrixXcd modal_left_;        // 2 x n: -diag(scales) E V
+  Eigen::MatrixXcd modal_new_, modal_old_;  // n x 2: V^-1 G A
+  Eigen::MatrixXcd schur_t_;          // T of Phi = U T U^*
+  Eigen::MatrixXcd left_;             // 2 x n: -diag(scales) E U
+  Eigen::MatrixXcd r_new_, r_old_;    // n x 2: U^* G A
   std::vector<double> theta_;
   std::vector<Point> grid_;
 };

@@ -55,6 +55,33 @@ TEST_P(ScreenTest, AgreesWithBalancedEigenvalues) {
   }
 }
 
+// The screen's M (modal or Schur form) against a direct LU solve of the full
+// system, over the upper half circle, to 1e-9 of M's largest magnitude (M
+// has a double zero at z = 1 with INERTIAL actuators, so relative to each
+// point's own size both solves are round-off there).
+TEST_P(ScreenTest, ResponseEqualsDirectSolve) {
+  const Case p = GetParam();
+  BogieParameters bp;
+  LinearBogie bogie(bp, 100, InputModel::kContact);
+  ActuatorConfig act;
+  act.model = p.actuator;
+  const ContinuousPlant plant = MakePlant(bogie, act);
+  ControllerConfig k;
+  k.delay = p.delay;
+  k.derivative_filter_time = p.filter;
+  const DiscretePlant d = Discretise(plant, 0.001, p.delay);
+  const StabilityScreen screen(plant, d, k, bp.actuator_lever_arm);
+  EXPECT_EQ(screen.modal(), p.actuator == ActuatorModel::kIdeal);
+  std::vector<double> thetas;
+  for (int i = 0; i < 1000; ++i) thetas.push_back(1e-8 + (3.14159 - 1e-8) * (i + 0.37) / 1000);
+  double scale = 0;
+  for (const double t : thetas) scale = std::max(scale, screen.DirectResponse(t).cwiseAbs().maxCoeff());
+  for (const double t : thetas) {
+    const Eigen::Matrix2cd a = screen.Response(t), b = screen.DirectResponse(t);
+    EXPECT_LE((a - b).cwiseAbs().maxCoeff(), 1e-9 * scale) << t;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(PaperCase, ScreenTest,
                          ::testing::Values(Case{0.03, ActuatorModel::kIdeal, 0, true},
                                            Case{0.0305, ActuatorModel::kIdeal, 0.002, true},
