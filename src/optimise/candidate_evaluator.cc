@@ -31,7 +31,7 @@ struct CandidateEvaluator::Parts {
       simulation.emplace(c.case_config);
     } else {
       const SpectralIrregularityConfig& t = c.case_config.track.spectrum;
-      spectral.emplace(plant, base, c.case_config.bogie.actuator_lever_arm, c.case_config.speed,
+      spectral.emplace(discrete, base, c.case_config.bogie.actuator_lever_arm, c.case_config.speed,
                        c.case_config.bogie.half_wheelbase,
                        SpectralBand{t.spectrum, t.min_wavelength, t.max_wavelength,
                                     t.amplitude_scale});

@@ -3,11 +3,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/complex_product.h"
 #include "solve/sampled_data.h"
 
 namespace railstab {
 
-SpectralObjectives::SpectralObjectives(const ContinuousPlant& p, const ControllerConfig& c,
+SpectralObjectives::SpectralObjectives(const DiscretePlant& d, const ControllerConfig& c,
                                        double lever_arm, double speed, double half_wheelbase,
                                        const SpectralBand& band, int points) {
   if (points % 2 == 0) ++points;
@@ -15,26 +16,30 @@ SpectralObjectives::SpectralObjectives(const ContinuousPlant& p, const Controlle
   const double w_hi = 2 * std::numbers::pi / band.min_wavelength;
   const double h = std::log(w_hi / w_lo) / (points - 1);
   const double lag = 2 * half_wheelbase / speed;
-  const Eigen::MatrixXcd A = p.A.cast<Complex>();
-  const Eigen::MatrixXcd Bu = (p.B_c * AllocationMatrix(lever_arm)).cast<Complex>();
-  const Eigen::Index n = p.n;
+  const double T = d.T, Tf = c.derivative_filter_time;
+  const Eigen::MatrixXcd phi = d.Phi.cast<Complex>();
+  const Eigen::MatrixXcd h0 = d.H0.cast<Complex>(), h1 = d.H1.cast<Complex>();
+  const Eigen::MatrixXcd g_new = d.G_new.cast<Complex>(), g_old = d.G_old.cast<Complex>();
+  const Eigen::MatrixXcd alloc = AllocationMatrix(lever_arm).cast<Complex>();
+  const Eigen::Index n = d.Phi.rows();
+  const int iy = ContinuousPlant::kFrameLateral, ip = ContinuousPlant::kFrameYaw;
   grid_.reserve(points);
   for (int k = 0; k < points; ++k) {
     const double W = w_lo * std::exp(h * k);
     const double omega = speed * W;
-    const Complex s(0, omega);
-    // Leading wheelset at unit alignment, trailing one 2b/v later.
-    Eigen::Vector2cd e(1.0, std::exp(-s * lag));
+    const Complex z = std::polar(1.0, omega * T), zinv = std::conj(z);
+    // Leading wheelset's samples e_k = e^{i omega k T}, trailing one's 2b/v
+    // later; first-order hold between samples (H0 e_k + H1 e_{k+1}).
+    const Eigen::Vector2cd e(1.0, std::polar(1.0, -omega * lag));
     Eigen::MatrixXcd rhs(n, 3);
-    rhs.col(0) = (p.B_e.cast<Complex>() + s * p.B_v.cast<Complex>()) * e;
-    rhs.rightCols(2) = Bu;
+    rhs.col(0) = (h0 + z * h1) * e;
+    rhs.rightCols(2) = (g_new + zinv * g_old) * alloc;
     const Eigen::MatrixXcd x =
-        (s * Eigen::MatrixXcd::Identity(n, n) - A).partialPivLu().solve(rhs);
-    const int iy = ContinuousPlant::kFrameLateral, ip = ContinuousPlant::kFrameYaw;
-    const Complex delay = std::exp(-s * c.delay);
+        (z * Eigen::MatrixXcd::Identity(n, n) - phi).partialPivLu().solve(rhs);
+    const Complex delay = std::polar(1.0, -d.delay.whole * omega * T);
     Point pt;
-    pt.inv_s = 1.0 / s;
-    pt.der = s / (1.0 + c.derivative_filter_time * s);
+    pt.inv_s = T * z / (z - 1.0);
+    pt.der = (z - 1.0) / ((Tf + T) * z - Tf);
     pt.yt0 = x(iy, 0);
     pt.yt1 = x(ip, 0);
     pt.q00 = delay * x(iy, 1) * c.measurement_scale_y;
@@ -55,13 +60,13 @@ std::array<double, 2> SpectralObjectives::Evaluate(const PidGains& lat,
     const Complex k1 = lat.kp + lat.ki * p.inv_s + lat.kd * p.der;
     const Complex k2 = yaw.kp + yaw.ki * p.inv_s + yaw.kd * p.der;
     // (I + Q diag(K)) y = y_open, e = -scale * y and c = e^{-s tau} K e.
-    const Complex n00 = 1.0 + p.q00 * k1, n01 = p.q01 * k2;
-    const Complex n10 = p.q10 * k1, n11 = 1.0 + p.q11 * k2;
-    const Complex det = n00 * n11 - n01 * n10;
+    const Complex n00 = 1.0 + Mul(p.q00, k1), n01 = Mul(p.q01, k2);
+    const Complex n10 = Mul(p.q10, k1), n11 = 1.0 + Mul(p.q11, k2);
+    const Complex det = Mul(n00, n11) - Mul(n01, n10);
     // |a / det|^2 = |a|^2 / |det|^2: no complex division in the hot loop.
     const double inv = p.weight / std::norm(det);
-    vy += inv * std::norm(n11 * p.yt0 - n01 * p.yt1);
-    vp += inv * std::norm(n00 * p.yt1 - n10 * p.yt0);
+    vy += inv * std::norm(Mul(n11, p.yt0) - Mul(n01, p.yt1));
+    vp += inv * std::norm(Mul(n00, p.yt1) - Mul(n10, p.yt0));
   }
   return {3 * std::sqrt(vy), 3 * std::sqrt(vp)};
 }

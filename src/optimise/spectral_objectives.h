@@ -3,15 +3,19 @@
 //
 // For a stationary zero-mean input the response has mean 0, so
 //   y_s = 3 sigma_y,  phi_s = 3 sigma_psi,
-//   sigma^2 = amplitude_scale^2 * int_{W_lo}^{W_hi} |H(i v W)|^2 S_a(W) dW,
+//   sigma^2 = amplitude_scale^2 * int_{W_lo}^{W_hi} |H(e^{i v W T})|^2 S_a(W) dW,
 // W spatial angular frequency (rad/m) over the case's band
 // [2 pi / max_wavelength, 2 pi / min_wavelength], S_a the one-sided German
-// alignment PSD (m^2/(rad/m)), H the closed-loop response of y_f (m) or psi_f
-// (rad) per unit alignment at the leading wheelset, with the trailing wheelset
-// 2b/v later, in the case's input model, the exact loop delay e^{-s tau} and
-// the continuous PID kp + ki/s + kd s/(1 + T_f s) (spec §6: frequency
-// responses use the continuous PID; the time domain samples it, which adds
-// about T/2 of effective delay — docs/optimisation.md quantifies it).
+// alignment PSD (m^2/(rad/m)), and H the response of the *sampled-data* loop
+// that TIME_DOMAIN simulates: the exact discretisation (track samples with a
+// first-order hold, command held, the delay as z^-d with the split hold of a
+// fractional remainder), the discrete PID of spec §4, y_f (m) or psi_f (rad)
+// sampled at t_k per unit alignment at the leading wheelset, the trailing one
+// 2b/v later, in the case's input model. A harmonic of the track is a
+// sampled sinusoid, to which the discrete loop's steady response is exactly
+// H, so this is the expectation of the TIME_DOMAIN statistic up to the start
+// transient and the finite window (docs/optimisation.md: why not the
+// continuous PID of the frequency-response convention).
 //
 // Per case the open-loop responses are precomputed on a logarithmic grid of W
 // (Simpson's rule in ln W); per candidate each grid point costs one 2 x 2
@@ -24,6 +28,7 @@
 
 #include "control/controller_config.h"
 #include "solve/continuous_plant.h"
+#include "solve/sampled_data.h"
 #include "track/track_irregularity.h"
 
 namespace railstab {
@@ -37,9 +42,10 @@ struct SpectralBand {
 
 class SpectralObjectives {
  public:
-  // `controller` supplies scales, filter and delay; its gains are ignored.
-  // `points` is the (odd) number of grid points in W.
-  SpectralObjectives(const ContinuousPlant& plant, const ControllerConfig& controller,
+  // `controller` supplies scales and filter; its gains are ignored. `discrete`
+  // is the plant discretised at the controller's delay. `points` is the (odd)
+  // number of grid points in W.
+  SpectralObjectives(const DiscretePlant& discrete, const ControllerConfig& controller,
                      double lever_arm, double speed, double half_wheelbase,
                      const SpectralBand& band, int points = 2001);
 
@@ -51,10 +57,10 @@ class SpectralObjectives {
  private:
   using Complex = std::complex<double>;
   struct Point {
-    Complex inv_s;       // 1 / (i omega): integral term
-    Complex der;         // i omega / (1 + T_f i omega): derivative term
+    Complex inv_s;       // T z / (z - 1): discrete integral term
+    Complex der;         // (z - 1) / ((T_f + T) z - T_f): discrete derivative term
     Complex yt0, yt1;    // open-loop y_f, psi_f per unit alignment
-    Complex q00, q01, q10, q11;  // e^{-s tau} (response of y to [F_y, M]) diag(scales)
+    Complex q00, q01, q10, q11;  // z^-d (response of y to [F_y, M]) diag(scales)
     double weight;       // Simpson weight * W * S_a(W) * amplitude_scale^2
   };
   std::vector<Point> grid_;

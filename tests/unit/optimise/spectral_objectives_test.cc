@@ -2,12 +2,10 @@
 //
 // The tolerance comes from the runs themselves: four track seeds give four
 // independent estimates of y_s and phi_s; their spread gives the standard
-// error of the mean (sampling error of a 190 s window). Passive (no control)
-// must agree within 3 standard errors plus 0.5 % (harmonic line spacing of
-// the synthesised track versus the continuous integral). With PID, the time
-// domain samples the controller (ZOH and backward differences, about T/2 of
-// extra delay) while the spectral mode uses the continuous PID: allowed 1 %
-// more (docs/optimisation.md quantifies it).
+// error of the mean (sampling error of a 190 s window). Both modes describe
+// the same sampled-data loop, so every case must agree within 3 standard
+// errors plus 0.5 % (harmonic line spacing of the synthesised track versus
+// the continuous integral), with control as without.
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -19,7 +17,7 @@
 namespace railstab {
 namespace {
 
-void Compare(const PidGains& gains, double extra_tolerance) {
+void Compare(const PidGains& gains) {
   LinearSimulationConfig c;
   c.duration = 200;
   c.settle_time = 10;
@@ -28,7 +26,8 @@ void Compare(const PidGains& gains, double extra_tolerance) {
   c.controller = k;
   LinearBogie bogie(c.bogie, c.speed, c.input_model);
   const ContinuousPlant plant = MakePlant(bogie, c.actuator);
-  const SpectralObjectives spectral(plant, k, c.bogie.actuator_lever_arm, c.speed,
+  const DiscretePlant d = Discretise(plant, c.sample_time, k.delay);
+  const SpectralObjectives spectral(d, k, c.bogie.actuator_lever_arm, c.speed,
                                     c.bogie.half_wheelbase, SpectralBand{});
   const auto expected = spectral.Evaluate(gains, gains);
   const int seeds = 4;
@@ -45,18 +44,21 @@ void Compare(const PidGains& gains, double extra_tolerance) {
   for (int j = 0; j < 2; ++j) {
     const double mean = sum[j] / seeds;
     const double sd = std::sqrt(std::max(0.0, sum_sq[j] / seeds - mean * mean) * seeds / (seeds - 1));
-    const double tolerance = 3 * sd / std::sqrt(seeds) + (0.005 + extra_tolerance) * expected[j];
+    const double tolerance = 3 * sd / std::sqrt(seeds) + 0.005 * expected[j];
     EXPECT_NEAR(mean, expected[j], tolerance)
         << (j == 0 ? "y_s" : "phi_s") << ": seed sd " << sd << ", relative difference "
         << (mean - expected[j]) / expected[j];
   }
 }
 
-TEST(SpectralObjectives, PassiveAgreesWithTimeDomain) { Compare({0, 0, 0}, 0); }
+TEST(SpectralObjectives, PassiveAgreesWithTimeDomain) { Compare({0, 0, 0}); }
 
-TEST(SpectralObjectives, PaperGainsAgreeWithTimeDomain) {
-  Compare({188.627, 42.933, 0.730}, 0.01);
-}
+TEST(SpectralObjectives, PaperGainsAgreeWithTimeDomain) { Compare({188.627, 42.933, 0.730}); }
+
+// Large derivative gain: the 30 ms delay is about half a period of a 17 Hz
+// closed-loop mode that this loop leaves lightly damped, which the sampled
+// PID's extra T/2 of effective delay shifts noticeably.
+TEST(SpectralObjectives, DerivativeHeavyGainsAgreeWithTimeDomain) { Compare({99, 0.1, 95}); }
 
 TEST(SpectralObjectives, GridIsConverged) {
   LinearSimulationConfig c;
@@ -64,10 +66,11 @@ TEST(SpectralObjectives, GridIsConverged) {
   const ContinuousPlant plant = MakePlant(bogie, c.actuator);
   ControllerConfig k;
   const PidGains g{100, 20, 40};
-  const auto coarse = SpectralObjectives(plant, k, c.bogie.actuator_lever_arm, c.speed,
+  const DiscretePlant d = Discretise(plant, c.sample_time, k.delay);
+  const auto coarse = SpectralObjectives(d, k, c.bogie.actuator_lever_arm, c.speed,
                                          c.bogie.half_wheelbase, SpectralBand{})
                           .Evaluate(g, g);
-  const auto fine = SpectralObjectives(plant, k, c.bogie.actuator_lever_arm, c.speed,
+  const auto fine = SpectralObjectives(d, k, c.bogie.actuator_lever_arm, c.speed,
                                        c.bogie.half_wheelbase, SpectralBand{}, 16001)
                         .Evaluate(g, g);
   EXPECT_NEAR(coarse[0], fine[0], 1e-4 * fine[0]);
