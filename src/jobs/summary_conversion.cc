@@ -89,6 +89,7 @@ v1::OptimisationSummary ToProto(const FinalReport& r, ObjectiveMode mode, int ge
   out.set_complete(complete);
   out.set_pareto_points(static_cast<uint32_t>(r.pareto.size()));
   out.set_objective_mode(std::string(ObjectiveModeName(mode)));
+  out.set_exact_verified(r.exact_verified);
   return out;
 }
 
@@ -107,6 +108,7 @@ v1::ParetoFront ToProto(const GenerationReport& r) {
   out.set_hypervolume(r.hypervolume);
   *out.mutable_reference_point() = ToProto(r.reference_point);
   out.set_elapsed_s(r.elapsed_s);
+  out.set_exact_verified(r.exact_verified);
   return out;
 }
 

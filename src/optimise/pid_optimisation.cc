@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <map>
 #include <thread>
 
 #include <fmt/format.h>
@@ -50,6 +51,8 @@ struct PidOptimisation::State {
   double elapsed = 0;
   std::vector<GenerationRow> history;
   std::uint64_t exact_checks = 0, screen_fallbacks = 0, screen_errors_caught = 0;
+  std::uint64_t reused = 0;
+  bool exact_verified = false;
 
   explicit State(const OptimisationConfig& c) : config(c), evaluator(c) {
     threads = c.threads > 0 ? c.threads
@@ -78,12 +81,29 @@ struct PidOptimisation::State {
     ind.f = {penalty[0] * (1 + poles), penalty[1] * (1 + poles)};
   }
 
+  // Evaluates xs on the worker threads; a decision vector bit-identical to a
+  // member of `known` takes that member's evaluation.
   std::vector<Individual> EvaluateAll(const std::vector<Decision>& xs,
-                                      const RunControl& control, std::uint64_t& fallbacks) const {
+                                      const std::vector<Individual>& known,
+                                      const RunControl& control, std::uint64_t& fallbacks,
+                                      std::uint64_t& reused_count) const {
+    std::map<Decision, std::size_t> index;
+    for (std::size_t i = 0; i < known.size(); ++i) index.emplace(known[i].x, i);
     std::vector<Individual> out(xs.size());
+    std::vector<std::size_t> todo;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      const auto it = index.find(xs[i]);
+      if (it != index.end()) {
+        out[i] = known[it->second];
+        ++reused_count;
+      } else {
+        todo.push_back(i);
+      }
+    }
     std::vector<char> exact(xs.size(), 0);
-    ParallelFor(xs.size(), threads, [&](std::size_t i) {
+    ParallelFor(todo.size(), threads, [&](std::size_t k) {
       control.ThrowIfCancelled();
+      const std::size_t i = todo[k];
       const Evaluation e = evaluator.Evaluate(xs[i]);
       exact[i] = e.exact;
       out[i] = Make(xs[i], e);
@@ -246,7 +266,7 @@ GenerationReport PidOptimisation::Step(const RunControl& control) {
   // Work on copies so that a cancellation leaves the last generation intact.
   std::mt19937 rng = s.rng;
   std::vector<Individual> next;
-  std::uint64_t evaluated = 0, fallbacks = 0, checks = 0, caught = 0;
+  std::uint64_t evaluated = 0, fallbacks = 0, checks = 0, caught = 0, reused = 0;
   if (s.generation < 0) {
     std::vector<Decision> xs(static_cast<std::size_t>(s.config.population));
     for (Decision& x : xs) {
@@ -255,11 +275,12 @@ GenerationReport PidOptimisation::Step(const RunControl& control) {
         x[j] = lo < hi ? std::uniform_real_distribution<double>(lo, hi)(rng) : lo;
       }
     }
-    next = s.EvaluateAll(xs, control, fallbacks);
+    next = s.EvaluateAll(xs, {}, control, fallbacks, reused);
     evaluated = xs.size();
   } else {
     if (Done()) throw std::logic_error("PidOptimisation::Step called after the last generation");
-    const std::vector<Individual> children = s.EvaluateAll(s.Offspring(rng), control, fallbacks);
+    const std::vector<Individual> children =
+        s.EvaluateAll(s.Offspring(rng), s.population, control, fallbacks, reused);
     evaluated = children.size();
     std::vector<Individual> merged = s.population;
     merged.insert(merged.end(), children.begin(), children.end());
@@ -267,7 +288,9 @@ GenerationReport PidOptimisation::Step(const RunControl& control) {
     for (std::size_t i = 0; i < merged.size(); ++i) f[i] = merged[i].f;
     for (const std::size_t i : SelectBest(f, s.population.size())) next.push_back(merged[i]);
   }
-  s.VerifyFront(next, control, checks, caught);
+  // The final front is re-checked exactly (see the header).
+  const bool last = s.generation + 1 >= s.config.generations;
+  if (last) s.VerifyFront(next, control, checks, caught);
 
   s.population = std::move(next);
   s.rng = rng;
@@ -277,6 +300,8 @@ GenerationReport PidOptimisation::Step(const RunControl& control) {
   s.exact_checks += checks;
   s.screen_fallbacks += fallbacks;
   s.screen_errors_caught += caught;
+  s.reused += reused;
+  s.exact_verified = last;
 
   GenerationReport report;
   report.generation = s.generation;
@@ -285,6 +310,7 @@ GenerationReport PidOptimisation::Step(const RunControl& control) {
   report.hypervolume = s.Hypervolume(report.front);
   report.reference_point = s.reference;
   report.elapsed_s = s.elapsed;
+  report.exact_verified = last;
   GenerationRow row{report.generation, report.evaluations, report.hypervolume, 0, 0,
                     report.elapsed_s};
   if (!report.front.empty()) {
@@ -332,6 +358,7 @@ PidOptimisation PidOptimisation::Resume(const OptimisationConfig& config,
   s.elapsed = checkpoint.elapsed_s;
   s.population = checkpoint.population;
   s.history = checkpoint.history;
+  s.exact_verified = checkpoint.generation >= config.generations;
   return o;
 }
 
@@ -347,6 +374,8 @@ FinalReport PidOptimisation::Result() const {
   r.exact_checks = s.exact_checks;
   r.screen_fallbacks = s.screen_fallbacks;
   r.screen_errors_caught = s.screen_errors_caught;
+  r.reused_evaluations = s.reused;
+  r.exact_verified = s.exact_verified;
   r.selection_rule =
       "closest (Euclidean) to the utopia point (min y_s, min phi_s) with each objective "
       "normalised by the front's range; ties to the smaller y_s";

@@ -13,10 +13,16 @@
 // Infeasible candidates (closed loop not asymptotically stable) get the
 // objectives penalty * (1 + unstable_poles) on both axes, penalty = 1e3 times
 // the reference point: they rank behind every feasible one and fewer unstable
-// poles rank better. They never appear in a reported front. Every feasible
-// member of the non-dominated set is re-verified once with the exact
-// eigenvalue check before it is reported; a candidate that fails becomes
-// infeasible.
+// poles rank better. They never appear in a reported front. Stability comes
+// from the Nyquist screen (exact eigenvalues where it cannot decide); the
+// final generation's non-dominated set is re-verified member by member with
+// the exact eigenvalue check before it is reported, and a candidate that
+// fails becomes infeasible (GenerationReport::exact_verified). Earlier
+// generations' fronts rest on the screen alone (docs/optimisation.md).
+//
+// A child that is bit-identical to a member of the current population (no
+// crossover and no mutation drawn) takes that member's evaluation instead of
+// repeating it: evaluation is a pure function of the decision vector.
 #pragma once
 
 #include <array>
@@ -44,6 +50,9 @@ struct GenerationReport {
   double hypervolume = 0;          // of the front w.r.t. reference_point (m rad)
   std::array<double, 2> reference_point{0, 0};
   double elapsed_s = 0;            // wall time of the optimisation so far
+  // Every front member passed the exact eigenvalue check (the final
+  // generation); otherwise the front rests on the Nyquist screen.
+  bool exact_verified = false;
 };
 
 struct GenerationRow {
@@ -64,10 +73,13 @@ struct FinalReport {
   double hypervolume = 0;
   std::array<double, 2> reference_point{0, 0};
   double wall_time_s = 0;
+  bool exact_verified = false;  // the pareto set passed the exact check
   // Diagnostics of this process (not kept in checkpoints): exact eigenvalue
-  // checks of front members, candidates the screen could not decide, and
-  // front members the screen passed but the exact check rejected.
+  // checks of front members, candidates the screen could not decide, front
+  // members the screen passed but the exact check rejected, and children that
+  // took a parent's evaluation (counted in `evaluations` all the same).
   std::uint64_t exact_checks = 0, screen_fallbacks = 0, screen_errors_caught = 0;
+  std::uint64_t reused_evaluations = 0;
 };
 
 struct Individual {

@@ -103,6 +103,35 @@ TEST(PidOptimisation, UnstableDesignsNeverReachTheFront) {
   }
 }
 
+// Intermediate fronts rest on the screen; the final one is re-checked with
+// the exact eigenvalues. Children that repeat a parent take its evaluation:
+// every final point must carry exactly what a fresh evaluation of its gains
+// gives.
+TEST(PidOptimisation, FinalFrontIsExactlyVerifiedAndCarriesItsOwnEvaluation) {
+  for (ObjectiveMode mode : {ObjectiveMode::kSpectral, ObjectiveMode::kTimeDomain}) {
+    OptimisationConfig c = SmallConfig(mode);
+    c.crossover_probability = 0.5;  // many unchanged children
+    PidOptimisation o(c);
+    while (!o.Done()) {
+      const GenerationReport report = o.Step();
+      EXPECT_EQ(report.exact_verified, o.Done());
+    }
+    const FinalReport r = o.Result();
+    EXPECT_TRUE(r.exact_verified);
+    EXPECT_GT(r.reused_evaluations, 0u);
+    EXPECT_GE(r.exact_checks, r.pareto.size());
+    const CandidateEvaluator fresh(c);
+    ASSERT_FALSE(r.pareto.empty());
+    for (const ParetoPoint& p : r.pareto) {
+      const Evaluation e = fresh.Evaluate({p.kp, p.ki, p.kd});
+      EXPECT_TRUE(e.feasible);
+      EXPECT_TRUE(fresh.ExactlyStable({p.kp, p.ki, p.kd}));
+      EXPECT_EQ(e.objectives[0], p.y_s);
+      EXPECT_EQ(e.objectives[1], p.phi_s);
+    }
+  }
+}
+
 TEST(PidOptimisation, FrontIsMutuallyNonDominatedAndSelectedOnIt) {
   const OptimisationConfig c = SmallConfig(ObjectiveMode::kSpectral);
   PidOptimisation o(c);
