@@ -243,17 +243,6 @@ Complex StabilityScreen::Wound(const Point& p, const PidGains& lat, const PidGai
   return t.ww - t.a - t.b + t.c;
 }
 
-double StabilityScreen::Margin(const PidGains& lat, const PidGains& yaw) const {
-  double worst = 1;
-  for (std::size_t i = 1; i < grid_.size(); ++i) {
-    const Terms t = Expand(grid_[i], lat, yaw);
-    const double scale =
-        std::max({std::norm(t.ww), std::norm(t.a), std::norm(t.b), std::norm(t.c)});
-    if (scale > 0) worst = std::min(worst, std::sqrt(std::norm(t.ww - t.a - t.b + t.c) / scale));
-  }
-  return worst;
-}
-
 ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) const {
   ScreenVerdict v;
   if (degenerate_) {

@@ -62,13 +62,6 @@ class StabilityScreen {
 
   ScreenVerdict Check(const PidGains& lateral, const PidGains& yaw) const;
 
-  // How close the wound function comes to 0 on the grid, relative to the
-  // size of its terms: min over grid points of |det| / max(|w1 w2|,
-  // |w2 D1 m11|, |w1 D2 m22|, |D1 D2 det M|). A value near 1 means no term
-  // nearly cancels anywhere; a small one means a closed-loop root near the
-  // unit circle, where a coarse contour could miss an encirclement.
-  double Margin(const PidGains& lateral, const PidGains& yaw) const;
-
   int open_loop_unstable() const { return open_loop_unstable_; }
   // True when an open-loop pole lies on the unit circle: no verdict possible.
   bool degenerate() const { return degenerate_; }

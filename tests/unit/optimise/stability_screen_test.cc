@@ -82,6 +82,35 @@ TEST_P(ScreenTest, ResponseEqualsDirectSolve) {
   }
 }
 
+// Separate lateral and yaw gains (the general determinant), one channel
+// sometimes without integrator (one row weighted by (z-1)/z, the other not).
+TEST(ScreenSeparateGains, AgreesWithBalancedEigenvalues) {
+  BogieParameters bp;
+  LinearBogie bogie(bp, 100, InputModel::kContact);
+  const ContinuousPlant plant = MakePlant(bogie, ActuatorConfig{});
+  ControllerConfig k;
+  k.shared_gains = false;
+  const DiscretePlant d = Discretise(plant, 0.001, k.delay);
+  const StabilityScreen screen(plant, d, k, bp.actuator_lever_arm);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 200);
+  int stable = 0, decided = 0;
+  for (int i = 0; i < 120; ++i) {
+    ControllerConfig c = k;
+    c.lateral = {u(rng), i % 3 == 0 ? 0.0 : u(rng), u(rng)};
+    c.yaw = {u(rng), i % 4 == 1 ? 0.0 : u(rng), u(rng)};
+    const ScreenVerdict v = screen.Check(c.lateral, c.yaw_gains());
+    const ExactVerdict e = ExactStability(plant, d, c, bp.actuator_lever_arm);
+    if (!v.decided) continue;
+    ++decided;
+    stable += e.stable;
+    EXPECT_EQ(v.stable, e.stable) << i << " radius " << e.spectral_radius;
+  }
+  EXPECT_GE(decided, 110);
+  EXPECT_GT(stable, 10);
+  EXPECT_LT(stable, decided - 10);
+}
+
 INSTANTIATE_TEST_SUITE_P(PaperCase, ScreenTest,
                          ::testing::Values(Case{0.03, ActuatorModel::kIdeal, 0, true},
                                            Case{0.0305, ActuatorModel::kIdeal, 0.002, true},
