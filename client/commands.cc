@@ -25,11 +25,14 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 extern "C" void OnInterrupt(int) { g_interrupted = true; }
 
-int OutcomeExit(const v1::Job& job, bool json) {
+// A job that did not succeed can still have a summary: a cancelled
+// optimisation's is that of its last complete generation.
+int OutcomeExit(const v1::Job& job, bool json, const std::filesystem::path& results = {}) {
   if (json) {
     std::printf("%s\n", OutcomeJson(job).c_str());
-  } else if (job.state() == v1::SUCCEEDED) {
-    const std::string summary = HumanSummary(job);
+  } else if (job.state() == v1::SUCCEEDED ||
+             job.summary().kind_case() != v1::Summary::KIND_NOT_SET) {
+    const std::string summary = HumanSummary(job, results);
     if (!summary.empty()) std::printf("%s\n", summary.c_str());
   }
   if (job.state() == v1::SUCCEEDED) return kExitOk;
@@ -40,8 +43,9 @@ int OutcomeExit(const v1::Job& job, bool json) {
 }
 
 // Follows a job to its end with progress on stderr; Ctrl-C cancels it.
-v1::Job FollowWithProgress(Connection& connection, const std::string& job_id, bool show) {
-  ProgressDisplay display(show);
+v1::Job FollowWithProgress(Connection& connection, const std::string& job_id, bool show,
+                           std::optional<int> generations) {
+  ProgressDisplay display(show, generations);
   g_interrupted = false;
   auto previous = std::signal(SIGINT, OnInterrupt);
   std::atomic<bool> done{false};
@@ -78,15 +82,17 @@ int RunOn(Connection& connection, const RunOptions& options, const std::string& 
   const v1::Job submitted = Submit(connection, spec);
   std::fprintf(stderr, "railstab: job %s submitted (%s)%s\n", submitted.id().c_str(),
                submitted.kind().c_str(), data_note.c_str());
-  const v1::Job job = FollowWithProgress(connection, submitted.id(), true);
-  if (job.state() == v1::SUCCEEDED) {
-    const std::filesystem::path out =
-        options.out.empty() ? std::filesystem::path("railstab-results") / job.id() : options.out;
+  v1::Job job =
+      FollowWithProgress(connection, submitted.id(), true, RequestedGenerations(spec));
+  if (spec.has_optimisation()) *job.mutable_spec() = spec;  // for "generations 37/100"
+  std::filesystem::path out;
+  if (job.state() == v1::SUCCEEDED || !job.result_files().empty()) {
+    out = options.out.empty() ? std::filesystem::path("railstab-results") / job.id() : options.out;
     const auto files = FetchResults(connection, job.id(), out);
     std::fprintf(stderr, "railstab: %zu result file(s) in %s\n", files.size(),
                  out.string().c_str());
   }
-  return OutcomeExit(job, options.json);
+  return OutcomeExit(job, options.json, out);
 }
 
 v1::JobState ParseState(const std::string& name) {
@@ -145,8 +151,14 @@ int SubmitCommand(const ConnectionOptions& options, const std::filesystem::path&
 int WatchCommand(const ConnectionOptions& options, const std::string& job_id,
                  std::uint64_t from_sequence, bool json, bool events) {
   Connection connection = Connection::Open(options);
-  ProgressDisplay display(!events);
-  const v1::Job job = FollowJob(
+  // Only an optimisation's spec is needed (its generations); other specs can
+  // carry a whole track.
+  v1::JobSpec spec;
+  if (GetJob(connection, job_id).kind() == "optimisation") {
+    spec = GetJob(connection, job_id, /*include_spec=*/true).spec();
+  }
+  ProgressDisplay display(!events, RequestedGenerations(spec));
+  v1::Job job = FollowJob(
       connection, job_id,
       [&](const v1::JobEvent& event) {
         if (events) {
@@ -158,6 +170,7 @@ int WatchCommand(const ConnectionOptions& options, const std::string& job_id,
       },
       from_sequence);
   display.Finish();
+  if (spec.has_optimisation()) *job.mutable_spec() = spec;
   if (events) return job.state() == v1::SUCCEEDED ? kExitOk : kExitJobNotSucceeded;
   return OutcomeExit(job, json);
 }

@@ -16,9 +16,10 @@ v1::Job Submit(Connection& connection, const v1::JobSpec& spec) {
   return response.job();
 }
 
-v1::Job GetJob(Connection& connection, const std::string& job_id) {
+v1::Job GetJob(Connection& connection, const std::string& job_id, bool include_spec) {
   v1::GetJobRequest request;
   request.set_job_id(job_id);
+  request.set_include_spec(include_spec);
   v1::Job job;
   auto context = connection.Context();
   Check(connection.stub().GetJob(context.get(), request, &job));

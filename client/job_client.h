@@ -13,7 +13,7 @@
 namespace railstab::client {
 
 v1::Job Submit(Connection& connection, const v1::JobSpec& spec);
-v1::Job GetJob(Connection& connection, const std::string& job_id);
+v1::Job GetJob(Connection& connection, const std::string& job_id, bool include_spec = false);
 v1::Job CancelJob(Connection& connection, const std::string& job_id);
 
 // Streams the job's events from `from_sequence` to `on_event` until the

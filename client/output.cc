@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "jobs/spec_json.h"
+#include "optimise/optimisation_config.h"
 
 namespace railstab::client {
 namespace {
@@ -13,9 +14,64 @@ std::string Speed(const char* label, bool present, double speed) {
   return fmt::format("{}: {:.2f} m/s ({:.1f} km/h)", label, speed, speed * 3.6);
 }
 
+// The library words its rule in full (summary.json keeps that); on screen the
+// known rule gets a short form and any other is shown as it is.
+std::string ShortRule(const std::string& rule) {
+  if (rule.find("utopia") != std::string::npos && rule.find("normalised") != std::string::npos) {
+    return "nearest to utopia, objectives normalised by the front's range";
+  }
+  return rule;
+}
+
+std::string OptimisationSummary(const v1::Job& job, const std::filesystem::path& results) {
+  const v1::OptimisationSummary& s = job.summary().optimisation();
+  std::optional<int> requested;
+  if (job.has_spec()) requested = RequestedGenerations(job.spec());
+  if (!requested && s.complete()) requested = static_cast<int>(s.generations());
+  std::string text = fmt::format(
+      "optimisation ({}): {}{} generations{}, {} evaluations, Pareto front {} point{}\n"
+      "hypervolume {:.4e} m rad, reference point y_s = {:.5g} m, phi_s = {:.5g} rad\n",
+      s.objective_mode(), s.generations(), requested ? fmt::format("/{}", *requested) : "",
+      s.complete() ? "" : " (stopped: results of the last complete generation)",
+      s.evaluations(), s.pareto_points(), s.pareto_points() == 1 ? "" : "s", s.hypervolume(),
+      s.reference_point().y_s(), s.reference_point().phi_s());
+  if (s.has_selected()) {
+    const v1::SelectedGains& g = s.selected();
+    text += fmt::format(
+        "selected: kp = {:.3f}, ki = {:.3f}, kd = {:.3f}; y_s = {:.4f} mm, phi_s = {:.4f} mrad\n"
+        "  rule: {}\n",
+        g.kp(), g.ki(), g.kd(), g.y_s() * 1e3, g.phi_s() * 1e3, ShortRule(g.rule()));
+  } else {
+    text += "selected: none (the front has no feasible point)\n";
+  }
+  text += fmt::format("wall time {:.1f} s", s.wall_time_s());
+  if (!job.result_files().empty()) {
+    std::string names;
+    for (const v1::ResultFile& file : job.result_files()) {
+      names += (names.empty() ? "" : ", ") + file.name();
+    }
+    text += results.empty() ? fmt::format("\nresult files: {}", names)
+                            : fmt::format("\nresult files in {}: {}", results.string(), names);
+  }
+  return text;
+}
+
 }  // namespace
 
-std::string HumanSummary(const v1::Job& job) {
+std::optional<int> RequestedGenerations(const v1::JobSpec& spec) {
+  if (!spec.has_optimisation()) return std::nullopt;
+  const v1::Optimisation& o = spec.optimisation();
+  return o.has_generations() ? o.generations() : OptimisationConfig{}.generations;
+}
+
+std::string GenerationLine(const v1::ParetoFront& front, std::optional<int> requested) {
+  return fmt::format("generation {}{}, {} evaluations, front {}, hv {:.3e}, {:.1f} s",
+                     front.generation(), requested ? fmt::format("/{}", *requested) : "",
+                     front.evaluations(), front.points_size(), front.hypervolume(),
+                     front.elapsed_s());
+}
+
+std::string HumanSummary(const v1::Job& job, const std::filesystem::path& results) {
   const v1::Summary& summary = job.summary();
   if (summary.has_linear_simulation()) {
     const auto& s = summary.linear_simulation();
@@ -38,6 +94,7 @@ std::string HumanSummary(const v1::Job& job) {
                              a.critical_speed_controlled()),
                        a.least_damping_passive());
   }
+  if (summary.has_optimisation()) return OptimisationSummary(job, results);
   return {};
 }
 

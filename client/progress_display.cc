@@ -7,9 +7,12 @@
 
 #include <fmt/format.h>
 
+#include "output.h"
+
 namespace railstab::client {
 
-ProgressDisplay::ProgressDisplay(bool enabled) : enabled_(enabled), tty_(isatty(2) != 0) {}
+ProgressDisplay::ProgressDisplay(bool enabled, std::optional<int> generations)
+    : enabled_(enabled), tty_(isatty(2) != 0), generations_(generations) {}
 
 ProgressDisplay::~ProgressDisplay() { Finish(); }
 
@@ -38,11 +41,18 @@ void ProgressDisplay::OnEvent(const v1::JobEvent& event) {
     const std::string& message = event.state_change().message();
     Line(fmt::format("job {}: {}{}{}", event.job_id(), state_, message.empty() ? "" : ": ",
                      message));
+  } else if (event.has_pareto_front()) {
+    // A line per generation on a terminal too: beside the bar it would not
+    // fit a line, and the history of fronts is what one reads.
+    generations_seen_ = true;
+    Line(GenerationLine(event.pareto_front(), generations_));
   } else if (event.has_progress()) {
     fraction_ = event.progress().fraction();
     eta_s_ = event.progress().eta_s();
     if (tty_) {
       DrawBar();
+    } else if (generations_seen_) {
+      // each generation has had its line
     } else if (const int decile = static_cast<int>(fraction_ * 10); decile > last_decile_) {
       last_decile_ = decile;
       Line(fmt::format("progress {:.0f}% (eta {:.1f} s)", fraction_ * 100, eta_s_));
