@@ -303,8 +303,8 @@ def results_page(study, command, elapsed):
         "",
         "Stable: the sampled-data closed loop's non-structural eigenvalues are inside the "
         "unit circle; spectral radius r = the largest of their moduli (per sample); slowest "
-        "decay = -ln(r) / T, the decay rate of that mode (negative: it grows), which need not "
-        "be the hunting mode. Diverged runs' figures are meaningless beyond their size.",
+        "decay = -ln(r) / T, the decay rate of that mode (negative: it grows); with IDEAL "
+        "actuators it is usually the integrator's slow mode, not the hunting mode. Diverged runs' figures are meaningless beyond their size.",
         "",
         "## Figures for the paper's claims",
         "",
