@@ -27,10 +27,13 @@ const std::string kSpec = fmt::format(
     R"({{"name": "cli optimisation", "optimisation": {{"case": {{"duration": 1}},
         "population": {}, "generations": {}, "seed": 7}}}})",
     kPopulation, kGenerations);
-// Long enough to cancel in the middle (as in service_optimisation_test.cc).
-const std::string kLongSpec =
-    R"({"name": "long optimisation", "optimisation": {"case": {"duration": 120,
-        "track": {"harmonics": 500}}, "population": 24, "generations": 16, "seed": 5}})";
+// About 0.2 s per generation (as in service_optimisation_test.cc), cancelled
+// after a tenth: long enough that the cancel always lands in the middle.
+constexpr int kLongGenerations = 40;
+const std::string kLongSpec = fmt::format(
+    R"({{"name": "long optimisation", "optimisation": {{"case": {{"duration": 120,
+        "track": {{"harmonics": 500}}}}, "population": 24, "generations": {}, "seed": 5}}}})",
+    kLongGenerations);
 
 v1::OptimisationSummary ReadSummary(const std::filesystem::path& file) {
   v1::OptimisationSummary summary;
@@ -166,7 +169,9 @@ TEST(ServiceOptimisationCli, CancelledRunReportsItsLastGenerationOfTheRequested)
   EXPECT_EQ(run.exit_code, 1) << run.err;
   const v1::OptimisationSummary summary = ReadSummary(dir / "out" / "summary.json");
   EXPECT_FALSE(summary.complete());
-  EXPECT_NE(run.out.find(fmt::format("{}/16 generations (stopped", summary.generations())),
+  EXPECT_LT(summary.generations(), static_cast<std::uint32_t>(kLongGenerations));
+  EXPECT_NE(run.out.find(fmt::format("{}/{} generations (stopped", summary.generations(),
+                                     kLongGenerations)),
             std::string::npos)
       << run.out;
   EXPECT_NEAR(Figure(LineStarting(run.out, "selected:"), "kp ="), summary.selected().kp(), 5.1e-4)
