@@ -60,8 +60,9 @@ started=$SECONDS
 for tau in tau0 tau30; do
   run "optimisation_$tau" "$specs/optimisation_$tau.json"
 done
-mapfile -t comparison < <("$python" "$root/scripts/paper_study_specs.py" comparison \
-  --study "$out" --out "$specs")
+# A plain assignment, so that set -e stops on a failure of the generator.
+written=$("$python" "$root/scripts/paper_study_specs.py" comparison --study "$out" --out "$specs")
+mapfile -t comparison <<<"$written"
 for spec in "${comparison[@]}"; do
   run "$(basename "$spec" .json)" "$spec"
 done
@@ -70,6 +71,8 @@ elapsed=$((SECONDS - started))
 command="bash scripts/paper-study.sh"
 [ -n "${GEN:-}" ] && command="GEN=$GEN $command"
 [ -n "${POP:-}" ] && command="POP=$POP $command"
-"$python" "$root/scripts/paper_study.py" --study "$out" ${DOCS:+--docs "$DOCS"} \
+docs=()
+[ -n "${DOCS:-}" ] && docs=(--docs "$DOCS")
+"$python" "$root/scripts/paper_study.py" --study "$out" "${docs[@]}" \
   --command "$command" --elapsed "$elapsed"
 echo "paper-study: $elapsed s of runs; results in $out"
