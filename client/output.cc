@@ -44,6 +44,9 @@ std::string OptimisationSummary(const v1::Job& job, const std::filesystem::path&
   } else {
     text += "selected: none (the front has no feasible point)\n";
   }
+  text += fmt::format("stability of the front: {}\n",
+                      s.exact_verified() ? "every point passed the exact eigenvalue check"
+                                         : "Nyquist screen only (not exact-verified)");
   text += fmt::format("wall time {:.1f} s", s.wall_time_s());
   if (!job.result_files().empty()) {
     std::string names;

@@ -111,6 +111,9 @@ TEST(ServiceOptimisationCli, RunPrintsTheSummaryKeyFiguresAndALinePerGeneration)
       << run.out;
   EXPECT_NE(run.out.find("rule: nearest to utopia"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("wall time"), std::string::npos) << run.out;
+  EXPECT_TRUE(summary.exact_verified());
+  EXPECT_NE(run.out.find("every point passed the exact eigenvalue check"), std::string::npos)
+      << run.out;
   for (const char* file : {"pareto.csv", "generations.csv", "summary.json"}) {
     EXPECT_NE(run.out.find(file), std::string::npos) << run.out;
   }
@@ -175,6 +178,9 @@ TEST(ServiceOptimisationCli, CancelledRunReportsItsLastGenerationOfTheRequested)
             std::string::npos)
       << run.out;
   EXPECT_NEAR(Figure(LineStarting(run.out, "selected:"), "kp ="), summary.selected().kp(), 5.1e-4)
+      << run.out;
+  EXPECT_FALSE(summary.exact_verified());
+  EXPECT_NE(run.out.find("Nyquist screen only (not exact-verified)"), std::string::npos)
       << run.out;
 }
 
