@@ -80,7 +80,7 @@ class Study:
 def save_svg(fig, path):
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, format="svg", metadata={"Date": None, "Creator": None})
+    fig.savefig(path, format="svg", dpi=150, metadata={"Date": None, "Creator": None})
     plt.close(fig)
 
 
@@ -92,7 +92,7 @@ def scale_text(study):
 def draw_front(ax, study, tau, annotate):
     front = sorted(study.front[tau], key=lambda p: p["y_s"])
     ax.plot([p["y_s"] * 1e3 for p in front], [p["phi_s"] * 1e3 for p in front], ".-",
-            color=COLOURS[tau], markersize=3, linewidth=0.8,
+            color=COLOURS[tau], markersize=3, linewidth=0.8, rasterized=True,
             label=f"front, optimised with {LABELS[tau]} ({len(front)} "
                   f"point{'' if len(front) == 1 else 's'})")
     s = study.opt[tau].get("selected")
