@@ -111,10 +111,13 @@ void Run(const std::string& mode, int population, int generations, int threads) 
       mode.c_str(), population, generations, threads, wall, setup,
       static_cast<unsigned long long>(r.evaluations), rate, rate / threads, r.pareto.size(),
       r.hypervolume, r.reference_point[0], r.reference_point[1]);
-  std::printf("exact checks %llu, screen fallbacks %llu, screen errors caught %llu\n",
-              static_cast<unsigned long long>(r.exact_checks),
-              static_cast<unsigned long long>(r.screen_fallbacks),
-              static_cast<unsigned long long>(r.screen_errors_caught));
+  std::printf(
+      "exact checks %llu, screen fallbacks %llu, screen errors caught %llu, reused "
+      "evaluations %llu\n",
+      static_cast<unsigned long long>(r.exact_checks),
+      static_cast<unsigned long long>(r.screen_fallbacks),
+      static_cast<unsigned long long>(r.screen_errors_caught),
+      static_cast<unsigned long long>(r.reused_evaluations));
   if (r.has_selected) {
     std::printf("selected kp %.3f ki %.3f kd %.3f: y_s %.4g m, phi_s %.4g rad\n", r.selected.kp,
                 r.selected.ki, r.selected.kd, r.selected.y_s, r.selected.phi_s);

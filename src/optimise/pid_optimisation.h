@@ -21,7 +21,7 @@
 // generations' fronts rest on the screen alone (docs/optimisation.md).
 //
 // A child that is bit-identical to a member of the current population (no
-// crossover and no mutation drawn) takes that member's evaluation instead of
+// variable crossed or mutated: ~16 % of children) takes that member's evaluation instead of
 // repeating it: evaluation is a pure function of the decision vector.
 #pragma once
 
