@@ -88,12 +88,15 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
     for (int i = 0; i <= 40; ++i) probe.push_back(kThetaMin * std::pow(1e-2 / kThetaMin, i / 40.0));
     for (int i = 1; i <= 256; ++i) probe.push_back(std::numbers::pi * i / 256);
     double scale = 0, error = 0;
+    bool finite = true;
     for (const double theta : probe) {
       const Eigen::Matrix2cd a = ModalResponse(theta), b = SchurResponse(theta);
+      finite = finite && a.allFinite() && b.allFinite();
+      if (!finite) break;
       scale = std::max(scale, b.cwiseAbs().maxCoeff());
       error = std::max(error, (a - b).cwiseAbs().maxCoeff());
     }
-    modal_ = std::isfinite(error) && error <= 1e-9 * scale;
+    modal_ = finite && error <= 1e-9 * scale;
   }
 
   // Base grid: logarithmic towards z = 1 (integrator, actuator zeros), uniform
