@@ -17,12 +17,15 @@
 namespace railstab {
 namespace {
 
-void Compare(const PidGains& gains) {
+void Compare(const PidGains& gains, ActuatorModel actuator = ActuatorModel::kIdeal,
+             double delay = 0.03) {
   LinearSimulationConfig c;
   c.duration = 200;
   c.settle_time = 10;
+  c.actuator.model = actuator;
   ControllerConfig k;
   k.lateral = gains;
+  k.delay = delay;
   c.controller = k;
   LinearBogie bogie(c.bogie, c.speed, c.input_model);
   const ContinuousPlant plant = MakePlant(bogie, c.actuator);
@@ -59,6 +62,12 @@ TEST(SpectralObjectives, PaperGainsAgreeWithTimeDomain) { Compare({188.627, 42.9
 // closed-loop mode that this loop leaves lightly damped, which the sampled
 // PID's extra T/2 of effective delay shifts noticeably.
 TEST(SpectralObjectives, DerivativeHeavyGainsAgreeWithTimeDomain) { Compare({99, 0.1, 95}); }
+
+// Inertial actuators (their own states and force loop) and a delay that is
+// not a whole number of samples (split hold interval).
+TEST(SpectralObjectives, InertialActuatorsAndFractionalDelayAgreeWithTimeDomain) {
+  Compare({188.627, 42.933, 0.730}, ActuatorModel::kInertial, 0.0305);
+}
 
 TEST(SpectralObjectives, GridIsConverged) {
   LinearSimulationConfig c;
