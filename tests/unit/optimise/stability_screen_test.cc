@@ -1,6 +1,7 @@
 // The Nyquist screen against balanced exact eigenvalues of the sampled-data
 // closed loop on random gains of the paper case.
 #include <random>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -18,20 +19,37 @@ struct Case {
   bool mixed;  // random gains in [0, 200]^3 give both verdicts
 };
 
+// The paper case at 100 m/s with the case's actuator, delay and filter.
+struct ScreenCase {
+  explicit ScreenCase(const Case& p)
+      : plant(MakePlant(LinearBogie(bp, 100, InputModel::kContact), Actuator(p.actuator))),
+        k(Controller(p)),
+        d(Discretise(plant, 0.001, p.delay)),
+        screen(plant, d, k, bp.actuator_lever_arm) {}
+  static ActuatorConfig Actuator(ActuatorModel model) {
+    ActuatorConfig a;
+    a.model = model;
+    return a;
+  }
+  static ControllerConfig Controller(const Case& p) {
+    ControllerConfig c;
+    c.delay = p.delay;
+    c.derivative_filter_time = p.filter;
+    return c;
+  }
+  BogieParameters bp;
+  ContinuousPlant plant;
+  ControllerConfig k;
+  DiscretePlant d;
+  StabilityScreen screen;
+};
+
 class ScreenTest : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ScreenTest, AgreesWithBalancedEigenvalues) {
   const Case p = GetParam();
-  BogieParameters bp;
-  LinearBogie bogie(bp, 100, InputModel::kContact);
-  ActuatorConfig act;
-  act.model = p.actuator;
-  const ContinuousPlant plant = MakePlant(bogie, act);
-  ControllerConfig k;
-  k.delay = p.delay;
-  k.derivative_filter_time = p.filter;
-  const DiscretePlant d = Discretise(plant, 0.001, p.delay);
-  const StabilityScreen screen(plant, d, k, bp.actuator_lever_arm);
+  const ScreenCase s(p);
+  const auto& [bp, plant, k, d, screen] = std::tie(s.bp, s.plant, s.k, s.d, s.screen);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0, 200);
   int stable = 0, decided = 0;
@@ -61,16 +79,8 @@ TEST_P(ScreenTest, AgreesWithBalancedEigenvalues) {
 // point's own size both solves are round-off there).
 TEST_P(ScreenTest, ResponseEqualsDirectSolve) {
   const Case p = GetParam();
-  BogieParameters bp;
-  LinearBogie bogie(bp, 100, InputModel::kContact);
-  ActuatorConfig act;
-  act.model = p.actuator;
-  const ContinuousPlant plant = MakePlant(bogie, act);
-  ControllerConfig k;
-  k.delay = p.delay;
-  k.derivative_filter_time = p.filter;
-  const DiscretePlant d = Discretise(plant, 0.001, p.delay);
-  const StabilityScreen screen(plant, d, k, bp.actuator_lever_arm);
+  const ScreenCase s(p);
+  const auto& [bp, plant, k, d, screen] = std::tie(s.bp, s.plant, s.k, s.d, s.screen);
   EXPECT_EQ(screen.modal(), p.actuator == ActuatorModel::kIdeal);
   std::vector<double> thetas;
   for (int i = 0; i < 1000; ++i) thetas.push_back(1e-8 + (3.14159 - 1e-8) * (i + 0.37) / 1000);
