@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <sstream>
-#include <map>
 #include <thread>
 
 #include <fmt/format.h>
