@@ -59,7 +59,8 @@ std::array<double, 2> SpectralObjectives::Evaluate(const PidGains& lat,
   for (const Point& p : grid_) {
     const Complex k1 = lat.kp + lat.ki * p.inv_s + lat.kd * p.der;
     const Complex k2 = yaw.kp + yaw.ki * p.inv_s + yaw.kd * p.der;
-    // (I + Q diag(K)) y = y_open, e = -scale * y and c = e^{-s tau} K e.
+    // (I + Q diag(K)) y = y_open, with e = -scale * y, c = K e, the command
+    // acting z^-d later (in Q).
     const Complex n00 = 1.0 + Mul(p.q00, k1), n01 = Mul(p.q01, k2);
     const Complex n10 = Mul(p.q10, k1), n11 = 1.0 + Mul(p.q11, k2);
     const Complex det = Mul(n00, n11) - Mul(n01, n10);

@@ -213,41 +213,36 @@ StabilityScreen::Point StabilityScreen::MakePoint(double theta, const Eigen::Mat
   return out;
 }
 
-// Row j of (I - diag(D) M) is w_j e_j - D_j M_j, with w_j = (z-1)/z when
-// channel j integrates into an ideal actuator (see the header), else 1 and
-// D_j the PID times w_j. Expanded:
-//   det = w1 w2 - w2 D1 m11 - w1 D2 m22 + D1 D2 det(M).
-StabilityScreen::Terms StabilityScreen::Expand(const Point& p, const PidGains& lat,
-                                               const PidGains& yaw) const {
-  const bool w1 = lat.ki != 0 && !inertial_, w2 = yaw.ki != 0 && !inertial_;
-  const Complex d1 = Pid(p, lat, w1), d2 = Pid(p, yaw, w2);
-  Terms t;
-  t.ww = w1 && w2 ? p.w2 : w1 || w2 ? p.w : Complex(1.0);
-  t.a = w2 ? Mul(p.w, Mul(d1, p.m11)) : Mul(d1, p.m11);
-  t.b = w1 ? Mul(p.w, Mul(d2, p.m22)) : Mul(d2, p.m22);
-  t.c = Mul(Mul(d1, d2), p.det);
-  return t;
-}
-
 Complex StabilityScreen::Pid(const Point& p, const PidGains& g, bool weighted) const {
   if (weighted) return g.kp * p.w + g.kd * p.wb + g.ki * T_;
   return g.kp + g.ki * p.b_int + g.kd * p.b_der;
 }
 
-Complex StabilityScreen::Wound(const Point& p, const PidGains& lat, const PidGains& yaw) const {
-  if (&lat == &yaw || (lat.kp == yaw.kp && lat.ki == yaw.ki && lat.kd == yaw.kd)) {
-    // Shared gains, the hot path: det = w^2 - w D tr(M) + D^2 det(M).
-    const bool w = lat.ki != 0 && !inertial_;
-    const Complex d = Pid(p, lat, w);
-    const Complex dtr = Mul(d, p.tr);
-    return (w ? p.w2 - Mul(p.w, dtr) : 1.0 - dtr) + Mul(Mul(d, d), p.det);
+// Row j of (I - diag(D) M) is w_j e_j - D_j M_j, with w_j = (z-1)/z when
+// channel j integrates into an ideal actuator (see the header), else 1 and
+// D_j the PID times w_j. Expanded:
+//   det = w1 w2 - w2 D1 m11 - w1 D2 m22 + D1 D2 det(M),
+// which with shared gains (D1 = D2 = D, w1 = w2 = w) is
+//   det = w^2 - w D tr(M) + D^2 det(M).
+Complex StabilityScreen::Wound(const Point& p, const PidGains& lat, const PidGains& yaw,
+                               bool shared) const {
+  const bool w1 = lat.ki != 0 && !inertial_;
+  const Complex d1 = Pid(p, lat, w1);
+  if (shared) {
+    const Complex dtr = Mul(d1, p.tr);
+    return (w1 ? p.w2 - Mul(p.w, dtr) : 1.0 - dtr) + Mul(Mul(d1, d1), p.det);
   }
-  const Terms t = Expand(p, lat, yaw);
-  return t.ww - t.a - t.b + t.c;
+  const bool w2 = yaw.ki != 0 && !inertial_;
+  const Complex d2 = Pid(p, yaw, w2);
+  const Complex ww = w1 && w2 ? p.w2 : w1 || w2 ? p.w : Complex(1.0);
+  const Complex a = w2 ? Mul(p.w, Mul(d1, p.m11)) : Mul(d1, p.m11);
+  const Complex b = w1 ? Mul(p.w, Mul(d2, p.m22)) : Mul(d2, p.m22);
+  return ww - a - b + Mul(Mul(d1, d2), p.det);
 }
 
 ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) const {
   ScreenVerdict v;
+  const bool shared = lat.kp == yaw.kp && lat.ki == yaw.ki && lat.kd == yaw.kd;
   if (degenerate_) {
     v.decided = false;
     return v;
@@ -268,17 +263,17 @@ ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) c
       return;
     }
     const double tm = 0.5 * (ta + tb);
-    const Complex gm = Wound(Evaluate(tm), lat, yaw);
+    const Complex gm = Wound(Evaluate(tm), lat, yaw, shared);
     self(self, ta, ga, tm, gm, depth + 1);
     self(self, tm, gm, tb, gb, depth + 1);
   };
   // At z = 1 (theta = 0) the wound function is real: with IDEAL actuators it
   // is evaluated there directly (w = 0); with INERTIAL ones M has a double
   // zero at z = 1, so diag(D) M -> 0 even with an integrator, and G(1) = 1.
-  Complex prev = inertial_ ? Complex(1.0) : Complex(Wound(grid_[0], lat, yaw).real());
+  Complex prev = inertial_ ? Complex(1.0) : Complex(Wound(grid_[0], lat, yaw, shared).real());
   path.push_back(prev);
   for (std::size_t i = 1; i < grid_.size() && ok; ++i) {
-    const Complex g = Wound(grid_[i], lat, yaw);
+    const Complex g = Wound(grid_[i], lat, yaw, shared);
     refine(refine, theta_[i - 1], prev, theta_[i], g, 0);
     prev = g;
   }

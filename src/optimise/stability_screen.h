@@ -82,12 +82,9 @@ class StabilityScreen {
   };
   Point Evaluate(double theta) const;
   Point MakePoint(double theta, const Eigen::Matrix2cd& m) const;
-  struct Terms {
-    Complex ww, a, b, c;  // the wound function is ww - a - b + c (see .cc)
-  };
   Complex Pid(const Point& p, const PidGains& g, bool weighted) const;
-  Terms Expand(const Point& p, const PidGains& lat, const PidGains& yaw) const;
-  Complex Wound(const Point& p, const PidGains& lat, const PidGains& yaw) const;
+  // shared: lat and yaw are equal (the cheaper form of the determinant).
+  Complex Wound(const Point& p, const PidGains& lat, const PidGains& yaw, bool shared) const;
 
   Eigen::MatrixXcd phi_, g_new_, g_old_;
   Eigen::Matrix2d alloc_;
