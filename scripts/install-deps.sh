@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libsundials-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libpagmo-dev libboost-serialization-dev libtbb-dev
-  libsqlite3-dev libcli11-dev
+  libsqlite3-dev libcli11-dev liblapacke-dev
   python3
 )
 

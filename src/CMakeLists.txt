@@ -5,4 +5,4 @@ add_library(railstab_lib STATIC ${RAILSTAB_LIB_SOURCES})
 target_include_directories(railstab_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(railstab_lib
   PUBLIC Eigen3::Eigen railstab_proto spdlog::spdlog fmt::fmt Threads::Threads
-         SQLite::SQLite3 Pagmo::pagmo)
+         SQLite::SQLite3 Pagmo::pagmo lapacke)

@@ -1,19 +1,18 @@
 #include "analysis/frequency_response.h"
 
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Dense>
 
+#include "control/allocation.h"
+#include "control/delay_line.h"
+#include "control/sampled_controller.h"
 #include "model/linear_bogie.h"
 #include "solve/continuous_plant.h"
 #include "solve/sampled_data.h"
 
 namespace railstab {
-
-std::complex<double> ContinuousPid(const PidGains& g, double filter_time,
-                                   std::complex<double> s) {
-  return g.kp + g.ki / s + g.kd * s / (filter_time * s + 1.0);
-}
 
 namespace {
 
@@ -30,11 +29,15 @@ void AppendSystem(const char* system, const ContinuousPlant& plant, double lag,
   const Eigen::MatrixXcd Bc = plant.B_c.cast<Complex>();
   const Eigen::MatrixXcd Cf = plant.C_f.cast<Complex>();
   const Eigen::MatrixXcd Df = plant.D_f.cast<Complex>();
-  Eigen::MatrixXcd E = Eigen::MatrixXcd::Zero(2, n);
+  // y = Cm q, the measured [y_f, psi_f].
+  Eigen::MatrixXcd Cm = Eigen::MatrixXcd::Zero(2, n);
+  Cm(0, ContinuousPlant::kFrameLateral) = 1;
+  Cm(1, ContinuousPlant::kFrameYaw) = 1;
+  std::optional<SampledController> pid;
   Eigen::Matrix2cd alloc = Eigen::Matrix2cd::Zero();
   if (controller != nullptr) {
-    E(0, ContinuousPlant::kFrameLateral) = -controller->measurement_scale_y;
-    E(1, ContinuousPlant::kFrameYaw) = -controller->measurement_scale_psi;
+    // The sample time does not enter the continuous responses.
+    pid.emplace(*controller, 1.0);
     alloc = AllocationMatrix(lever_arm).cast<Complex>();
   }
   const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(n, n);
@@ -47,12 +50,10 @@ void AppendSystem(const char* system, const ContinuousPlant& plant, double lag,
     const Eigen::VectorXcd b = (Be + s * Bv) * w;
     Eigen::MatrixXcd system_matrix = s * I - A;
     Eigen::MatrixXcd feedback = Eigen::MatrixXcd::Zero(2, n);  // F_c = feedback q
-    if (controller != nullptr) {
-      const Complex delay = std::exp(-s * controller->delay);
-      const double tf = controller->derivative_filter_time;
-      const Eigen::Vector2cd k(ContinuousPid(controller->lateral, tf, s),
-                               ContinuousPid(controller->yaw_gains(), tf, s));
-      feedback = alloc * (delay * k).asDiagonal() * E;
+    if (pid) {
+      const Complex delay = ContinuousDelayResponse(controller->delay, s);
+      const Eigen::Vector2cd k = pid->ContinuousResponse(s);
+      feedback = alloc * (delay * k).asDiagonal() * Cm;
       system_matrix -= Bc * feedback;
     }
     const Eigen::VectorXcd q = system_matrix.partialPivLu().solve(b);

@@ -1,5 +1,4 @@
-// Frequency response of the bogie to track alignment (spec/linear-bogie.md §6,
-// docs/analysis.md), per metre of alignment at the leading wheelset; the
+// Frequency response of the bogie to track alignment (docs/analysis.md), per metre of alignment at the leading wheelset; the
 // trailing wheelset sees the same track 2b/v later, so with s = i 2 pi f
 //
 //   q' = A q + B_e e + B_v e' + B_c F_c,   e = [1, e^{-s 2b/v}]^T e^{s t}
@@ -8,10 +7,11 @@
 // Passive: the bare bogie, q = (sI - A)^{-1} b(s).
 // Controlled: the continuous PID of each channel
 //   K(s) = kp + ki / s + kd s / (T_f s + 1)
-// (the limit T -> 0 of the sampled law of control/pid_channel.h) acts on the
-// error e_c = E q, E = [-scale_y at y_f; -scale_psi at psi_f] (the same
-// negative feedback as the sampled loop), and its output reaches the
-// actuators after the exact delay and the allocation:
+// (the limit T -> 0 of the sampled law of control/pid_channel.h, through the
+// same controller block as the sampled loop, control/sampled_controller.h)
+// acts on the error e_c = E q, E = [-scale_y at y_f; -scale_psi at psi_f],
+// and its output reaches the actuators after the exact delay and the
+// allocation (control/delay_line.h, control/allocation.h):
 //   F_c = Alloc diag(K_lat, K_yaw) e^{-s tau} E q =: G(s) E q
 //   (sI - A - B_c G(s) E) q = b(s),   F_t = (C_f + D_f G(s) E) q.
 #pragma once
@@ -23,10 +23,6 @@
 #include "control/controller_config.h"
 
 namespace railstab {
-
-// Continuous PID transfer function of one channel at s.
-std::complex<double> ContinuousPid(const PidGains& gains, double filter_time,
-                                   std::complex<double> s);
 
 // Rows "y_f", "psi_f" (passive), and also "F_front", "F_rear" (controlled,
 // when config.controller is set), frequency by frequency, at config.speed.

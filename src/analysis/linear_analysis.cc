@@ -11,6 +11,7 @@
 #include "analysis/critical_speed.h"
 #include "analysis/eigen_analysis.h"
 #include "analysis/frequency_response.h"
+#include "control/loop_limits.h"
 #include "core/errors.h"
 #include "core/validate.h"
 #include "solve/sampled_data.h"
@@ -22,10 +23,6 @@ namespace {
 constexpr double kCriticalSpeedTolerance = 0.1;  // m/s, spec §6
 constexpr std::size_t kMaxSpeedPoints = 2000;
 constexpr std::size_t kMaxFrequencyPoints = 10000;
-// Commands held in the delay line of the sampled-data loop. Each adds two
-// states, and the eigenvalue work grows with the cube of the loop's size:
-// 250 samples gives about 520 states, some 0.5 s per speed.
-constexpr int kMaxDelaySamples = 250;
 
 // Whole steps from speed_min that stay within speed_max. A speed within
 // 1e-9 of a step is taken as on the grid, so 200..450 km/h in 10 km/h steps
@@ -124,15 +121,8 @@ void LinearAnalysisConfig::Validate(std::string_view prefix) const {
   actuator.Validate(f("actuator"));
   if (!controller) return;
   controller->Validate(f("controller"));
-  const DelaySplit d = SplitDelay(controller->delay, sample_time);
-  const int held = d.whole + (d.remainder > 0 ? 1 : 0);
-  if (held > kMaxDelaySamples) {
-    throw ResourceExhausted(fmt::format(
-        "{} ({} s) / {} ({} s) puts {} commands in the delay line of the sampled-data loop; "
-        "the eigenvalue analysis takes at most {}",
-        f("controller.delay"), controller->delay, f("sample_time"), sample_time, held,
-        kMaxDelaySamples));
-  }
+  RequireDelayWithinLimit(f("controller.delay"), controller->delay, f("sample_time"),
+                          sample_time);
 }
 
 namespace {

@@ -34,14 +34,25 @@ struct ControllerConfig {
 
 enum class ActuatorModel { kIdeal, kInertial };
 
+// The inner force loop of an inertial actuator (paper §3.2):
+// F_a = -H(s) (F_c - F_t) with
+//   kDirect:   H = h_f                  (the paper's choice, eq. 8)
+//   kIntegral: H = h_if / s
+//   kPhaseLag: H = h_pl (s + omega_1) / s
+enum class InnerLoop { kDirect, kIntegral, kPhaseLag };
+
 // Inertial actuator (paper eqs. 3-8): a moving mass on a spring and damper,
-// driven by a coil force, with direct force feedback h_f around it.
+// driven by a coil force, with an inner force loop around it.
 struct ActuatorConfig {
   ActuatorModel model = ActuatorModel::kIdeal;
   double moving_mass = 50;           // m_p, kg
   double natural_frequency_hz = 3;   // f_p, Hz
   double damping_ratio = 0.2;        // xi_p, -
-  double force_feedback_gain = 10;   // h_f, -
+  InnerLoop inner_loop = InnerLoop::kDirect;
+  double force_feedback_gain = 10;   // h_f, - (kDirect)
+  double integral_gain = 100;        // h_if, 1/s (kIntegral)
+  double phase_lag_gain = 10;        // h_pl, - (kPhaseLag)
+  double phase_lag_omega1 = 20;      // omega_1, rad/s (kPhaseLag)
   double stroke_limit = 0.025;       // |z| limit, m (reported, not enforced)
   double coil_force_limit = 3000;    // |F_a| limit, N (reported, not enforced)
 

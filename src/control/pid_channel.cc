@@ -34,4 +34,12 @@ DiscretePid::DiscretePid(const PidGains& g, double T, double Tf) {
   Dc(0, 0) = D;
 }
 
+DiscretePidTerms::DiscretePidTerms(std::complex<double> z, double T, double Tf)
+    : integral(T * z / (z - 1.0)), derivative((z - 1.0) / ((Tf + T) * z - Tf)) {}
+
+std::complex<double> ContinuousPid(const PidGains& g, double filter_time,
+                                   std::complex<double> s) {
+  return g.kp + g.ki / s + g.kd * s / (filter_time * s + 1.0);
+}
+
 }  // namespace railstab

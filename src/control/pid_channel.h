@@ -1,13 +1,21 @@
-// One digital PID channel (spec/linear-bogie.md §4), sampled at T:
+// One digital PID channel (docs/model.md, "Control"), sampled at T:
 //
-//   I_k = I_{k-1} + T e_k                       (I_0 = T e_0)
-//   D_k = (T_f D_{k-1} + e_k - e_{k-1}) / (T_f + T)   (D_0 = 0)
+//   I_k = I_{k-1} + T e_k                              (I_0 = T e_0)
+//   D_k = (T_f D_{k-1} + e_k - e_{k-1}) / (T_f + T)    (D_0 = 0)
 //   out_k = kp e_k + ki I_k + kd D_k
 //
-// PidChannel is the run-time form; DiscretePid the same law as a discrete
-// state-space (states [I, e_prev, D], only those the gains need) for the
-// closed-loop eigenvalues.
+// The one definition of the law, with every face the loop needs:
+//  - time step: PidChannel;
+//  - state space: DiscretePid (states [I, e_prev, D], only those the gains
+//    need), equal to PidChannel from rest;
+//  - frequency response: DiscretePidTerms, the law's three terms at z, so
+//    that D(z) = kp + ki T z/(z-1) + kd (z-1)/((T_f+T) z - T_f) is linear in
+//    the gains (the optimiser's screens evaluate many gains per z);
+//  - the continuous limit T -> 0, kp + ki/s + kd s/(T_f s + 1), which the
+//    frequency-response analysis uses.
 #pragma once
+
+#include <complex>
 
 #include <Eigen/Dense>
 
@@ -49,5 +57,20 @@ struct DiscretePid {
   DiscretePid(const PidGains& gains, double sample_time, double filter_time);
   int states() const { return static_cast<int>(Ac.rows()); }
 };
+
+// The three terms of D(z): out = kp e + ki integral e + kd derivative e.
+struct DiscretePidTerms {
+  std::complex<double> integral;    // T z / (z - 1); undefined at z = 1
+  std::complex<double> derivative;  // (z - 1) / ((T_f + T) z - T_f)
+  DiscretePidTerms() = default;
+  DiscretePidTerms(std::complex<double> z, double sample_time, double filter_time);
+  std::complex<double> Response(const PidGains& g) const {
+    return g.kp + g.ki * integral + g.kd * derivative;
+  }
+};
+
+// kp + ki / s + kd s / (T_f s + 1).
+std::complex<double> ContinuousPid(const PidGains& gains, double filter_time,
+                                   std::complex<double> s);
 
 }  // namespace railstab

@@ -24,6 +24,15 @@ class ResourceExhausted : public std::runtime_error {
       : std::runtime_error(message) {}
 };
 
+// A computation that cannot give a trustworthy answer: a non-finite matrix,
+// an eigen solver that did not converge, a plant the code has no loop for.
+// A job that meets one fails with its message; nothing is reported as a
+// result.
+class NumericalError : public std::runtime_error {
+ public:
+  explicit NumericalError(const std::string& message) : std::runtime_error(message) {}
+};
+
 // Raised inside a run when its RunControl asks it to stop.
 class Cancelled : public std::runtime_error {
  public:

@@ -3,6 +3,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "control/allocation.h"
+#include "control/delay_line.h"
+#include "control/pid_channel.h"
+#include "control/sampled_controller.h"
 #include "core/complex_product.h"
 #include "solve/sampled_data.h"
 
@@ -17,6 +21,7 @@ SpectralObjectives::SpectralObjectives(const DiscretePlant& d, const ControllerC
   const double h = std::log(w_hi / w_lo) / (points - 1);
   const double lag = 2 * half_wheelbase / speed;
   const double T = d.T, Tf = c.derivative_filter_time;
+  const Eigen::Vector2d scale = -SampledController(c, T).error_gain();
   const Eigen::MatrixXcd phi = d.Phi.cast<Complex>();
   const Eigen::MatrixXcd h0 = d.H0.cast<Complex>(), h1 = d.H1.cast<Complex>();
   const Eigen::MatrixXcd g_new = d.G_new.cast<Complex>(), g_old = d.G_old.cast<Complex>();
@@ -33,19 +38,18 @@ SpectralObjectives::SpectralObjectives(const DiscretePlant& d, const ControllerC
     const Eigen::Vector2cd e(1.0, std::polar(1.0, -omega * lag));
     Eigen::MatrixXcd rhs(n, 3);
     rhs.col(0) = (h0 + z * h1) * e;
-    rhs.rightCols(2) = (g_new + zinv * g_old) * alloc;
+    rhs.rightCols(2) = SplitHoldInput(g_new, g_old, zinv) * alloc;
     const Eigen::MatrixXcd x =
         (z * Eigen::MatrixXcd::Identity(n, n) - phi).partialPivLu().solve(rhs);
-    const Complex delay = std::polar(1.0, -d.delay.whole * omega * T);
+    const Complex delay = WholeDelayResponse(d.delay, omega * T);
     Point pt;
-    pt.inv_s = T * z / (z - 1.0);
-    pt.der = (z - 1.0) / ((Tf + T) * z - Tf);
+    pt.pid = DiscretePidTerms(z, T, Tf);
     pt.yt0 = x(iy, 0);
     pt.yt1 = x(ip, 0);
-    pt.q00 = delay * x(iy, 1) * c.measurement_scale_y;
-    pt.q01 = delay * x(iy, 2) * c.measurement_scale_psi;
-    pt.q10 = delay * x(ip, 1) * c.measurement_scale_y;
-    pt.q11 = delay * x(ip, 2) * c.measurement_scale_psi;
+    pt.q00 = delay * x(iy, 1) * scale(0);
+    pt.q01 = delay * x(iy, 2) * scale(1);
+    pt.q10 = delay * x(ip, 1) * scale(0);
+    pt.q11 = delay * x(ip, 2) * scale(1);
     const double simpson = (k == 0 || k == points - 1) ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
     pt.weight = simpson * h / 3 * W * GermanAlignmentPsd(band.spectrum, W) *
                 band.amplitude_scale * band.amplitude_scale;
@@ -57,8 +61,8 @@ std::array<double, 2> SpectralObjectives::Evaluate(const PidGains& lat,
                                                    const PidGains& yaw) const {
   double vy = 0, vp = 0;
   for (const Point& p : grid_) {
-    const Complex k1 = lat.kp + lat.ki * p.inv_s + lat.kd * p.der;
-    const Complex k2 = yaw.kp + yaw.ki * p.inv_s + yaw.kd * p.der;
+    const Complex k1 = p.pid.Response(lat);
+    const Complex k2 = p.pid.Response(yaw);
     // (I + Q diag(K)) y = y_open, with e = -scale * y, c = K e, the command
     // acting z^-d later (in Q).
     const Complex n00 = 1.0 + Mul(p.q00, k1), n01 = Mul(p.q01, k2);

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "control/controller_config.h"
+#include "control/pid_channel.h"
 #include "solve/continuous_plant.h"
 #include "solve/sampled_data.h"
 #include "track/track_irregularity.h"
@@ -57,8 +58,7 @@ class SpectralObjectives {
  private:
   using Complex = std::complex<double>;
   struct Point {
-    Complex inv_s;       // T z / (z - 1): discrete integral term
-    Complex der;         // (z - 1) / ((T_f + T) z - T_f): discrete derivative term
+    DiscretePidTerms pid;  // the PID's terms at z
     Complex yt0, yt1;    // open-loop y_f, psi_f per unit alignment
     Complex q00, q01, q10, q11;  // z^-d (response of y to [F_y, M]) diag(scales)
     double weight;       // Simpson weight * W * S_a(W) * amplitude_scale^2

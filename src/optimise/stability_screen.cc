@@ -4,6 +4,9 @@
 #include <cmath>
 #include <numbers>
 
+#include "control/allocation.h"
+#include "control/pid_channel.h"
+#include "control/sampled_controller.h"
 #include "core/complex_product.h"
 
 namespace railstab {
@@ -46,14 +49,13 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
       g_new_(d.G_new.cast<Complex>()),
       g_old_(d.G_old.cast<Complex>()),
       alloc_(AllocationMatrix(lever_arm)),
-      scale_y_(c.measurement_scale_y),
-      scale_psi_(c.measurement_scale_psi),
+      error_gain_(SampledController(c, d.T).error_gain()),
+      split_(d.delay),
       T_(d.T),
       Tf_(c.derivative_filter_time),
-      d_(d.delay.whole),
       n_(plant.n),
       inertial_(plant.inertial) {
-  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(d.Phi, false).eigenvalues();
+  const Eigen::VectorXcd eig = Eigenvalues(d.Phi, "open-loop eigenvalues of the sampled plant");
   for (int i = 0; i < eig.size(); ++i) {
     const double r = std::abs(eig[i]);
     if (r > 1) ++open_loop_unstable_;
@@ -66,8 +68,8 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
     const Eigen::Matrix2cd alloc = alloc_.cast<Complex>();
     schur_t_ = schur.matrixT();
     left_.resize(2, n_);
-    left_.row(0) = -scale_y_ * U.row(ContinuousPlant::kFrameLateral);
-    left_.row(1) = -scale_psi_ * U.row(ContinuousPlant::kFrameYaw);
+    left_.row(0) = error_gain_(0) * U.row(ContinuousPlant::kFrameLateral);
+    left_.row(1) = error_gain_(1) * U.row(ContinuousPlant::kFrameYaw);
     r_new_ = U.adjoint() * g_new_ * alloc;
     r_old_ = U.adjoint() * g_old_ * alloc;
   }
@@ -80,8 +82,8 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
     const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(V);
     lambda_ = es.eigenvalues();
     modal_left_.resize(2, n_);
-    modal_left_.row(0) = -scale_y_ * V.row(ContinuousPlant::kFrameLateral);
-    modal_left_.row(1) = -scale_psi_ * V.row(ContinuousPlant::kFrameYaw);
+    modal_left_.row(0) = error_gain_(0) * V.row(ContinuousPlant::kFrameLateral);
+    modal_left_.row(1) = error_gain_(1) * V.row(ContinuousPlant::kFrameYaw);
     modal_new_ = lu.solve(g_new_) * alloc;
     modal_old_ = lu.solve(g_old_) * alloc;
     std::vector<double> probe;
@@ -96,7 +98,7 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
       scale = std::max(scale, b.cwiseAbs().maxCoeff());
       error = std::max(error, (a - b).cwiseAbs().maxCoeff());
     }
-    modal_ = finite && error <= 1e-9 * scale;
+    modal_ = es.info() == Eigen::Success && finite && error <= 1e-9 * scale;
   }
 
   // Base grid: logarithmic towards z = 1 (integrator, actuator zeros), uniform
@@ -113,7 +115,7 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
                       std::abs(a.m21 - b.m21) + std::abs(a.m22 - b.m22);
     const double sm = std::max(da, db);
     return (sm > 0 && dm / sm > 0.1) || RelativeChange(a.w, b.w) > 0.1 ||
-           RelativeChange(a.b_der, b.b_der) > 0.1;
+           RelativeChange(a.pid.derivative, b.pid.derivative) > 0.1;
   };
   theta_.push_back(base[0]);
   grid_.push_back(Evaluate(base[0]));
@@ -139,11 +141,12 @@ Eigen::Matrix2cd StabilityScreen::DirectResponse(double theta) const {
   const Complex z = std::polar(1.0, theta);
   const Complex zinv = std::conj(z);
   const Eigen::MatrixXcd lhs = z * Eigen::MatrixXcd::Identity(n_, n_) - phi_;
-  const Eigen::MatrixXcd rhs = (g_new_ + zinv * g_old_) * std::polar(1.0, -d_ * theta);
+  const Eigen::MatrixXcd rhs =
+      SplitHoldInput(g_new_, g_old_, zinv) * WholeDelayResponse(split_, theta);
   const Eigen::MatrixXcd x = lhs.partialPivLu().solve(rhs);
   Eigen::Matrix2cd p;
-  p.row(0) = -scale_y_ * x.row(ContinuousPlant::kFrameLateral);
-  p.row(1) = -scale_psi_ * x.row(ContinuousPlant::kFrameYaw);
+  p.row(0) = error_gain_(0) * x.row(ContinuousPlant::kFrameLateral);
+  p.row(1) = error_gain_(1) * x.row(ContinuousPlant::kFrameYaw);
   return p * alloc_.cast<Complex>();
 }
 
@@ -166,7 +169,7 @@ Eigen::Matrix2cd StabilityScreen::ModalResponse(double theta) const {
   }
   Eigen::Matrix2cd m;
   m << m00, m01, m10, m11;
-  return m * std::polar(1.0, -d_ * theta);
+  return m * WholeDelayResponse(split_, theta);
 }
 
 Eigen::Matrix2cd StabilityScreen::SchurResponse(double theta) const {
@@ -188,7 +191,7 @@ Eigen::Matrix2cd StabilityScreen::SchurResponse(double theta) const {
     x(i, 1) = Mul(x1, pivot);
   }
   const Eigen::Matrix2cd m = left_ * x;
-  return m * std::polar(1.0, -d_ * theta);
+  return m * WholeDelayResponse(split_, theta);
 }
 
 StabilityScreen::Point StabilityScreen::Evaluate(double theta) const {
@@ -207,15 +210,16 @@ StabilityScreen::Point StabilityScreen::MakePoint(double theta, const Eigen::Mat
   out.det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
   out.w = (z - 1.0) * zinv;
   out.w2 = out.w * out.w;
-  out.b_int = theta == 0 ? Complex(0) : T_ * z / (z - 1.0);  // unused at z = 1
-  out.b_der = (z - 1.0) / ((Tf_ + T_) * z - Tf_);
-  out.wb = out.w * out.b_der;
+  out.pid = DiscretePidTerms(z, T_, Tf_);
+  if (theta == 0) out.pid.integral = 0;  // unused at z = 1
+  out.wb = out.w * out.pid.derivative;
   return out;
 }
 
 Complex StabilityScreen::Pid(const Point& p, const PidGains& g, bool weighted) const {
+  // w D(z) with w = (z-1)/z: the integral term T z/(z-1) becomes T.
   if (weighted) return g.kp * p.w + g.kd * p.wb + g.ki * T_;
-  return g.kp + g.ki * p.b_int + g.kd * p.b_der;
+  return p.pid.Response(g);
 }
 
 // Row j of (I - diag(D) M) is w_j e_j - D_j M_j, with w_j = (z-1)/z when

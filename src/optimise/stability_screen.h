@@ -42,6 +42,8 @@
 #include <Eigen/Dense>
 
 #include "control/controller_config.h"
+#include "control/delay_line.h"
+#include "control/pid_channel.h"
 #include "solve/continuous_plant.h"
 #include "solve/sampled_data.h"
 
@@ -77,8 +79,8 @@ class StabilityScreen {
   struct Point {
     Complex m11, m12, m21, m22;        // M(z)
     Complex tr, det;                   // its trace and determinant
-    Complex w, w2, b_int, b_der, wb;   // w = (z-1)/z, w^2, T z/(z-1),
-                                       // (z-1)/((Tf+T) z - Tf), w b_der
+    Complex w, w2, wb;                 // w = (z-1)/z, w^2, w times the derivative term
+    DiscretePidTerms pid;              // the PID's terms at z
   };
   Point Evaluate(double theta) const;
   Point MakePoint(double theta, const Eigen::Matrix2cd& m) const;
@@ -88,8 +90,10 @@ class StabilityScreen {
 
   Eigen::MatrixXcd phi_, g_new_, g_old_;
   Eigen::Matrix2d alloc_;
-  double scale_y_, scale_psi_, T_, Tf_;
-  int d_, n_;
+  Eigen::Vector2d error_gain_;  // the controller's -scales
+  DelaySplit split_;
+  double T_, Tf_;
+  int n_;
   bool inertial_;
   int open_loop_unstable_ = 0;
   bool degenerate_ = false;

@@ -1,5 +1,5 @@
 // The bogie with its actuator path as one continuous linear system
-// (spec/linear-bogie.md §2, §5):
+// (docs/model.md):
 //
 //   q' = A q + B_e e + B_v e' + B_c F_c
 //   F_t = C_f q + D_f F_c      force of each actuator on the frame, N
@@ -8,15 +8,14 @@
 //
 // e = [e_1, e_2] track alignment at the wheelsets (m), F_c = [front, rear]
 // commanded actuator forces (N). State order q = [x, x'] (12) for IDEAL, and
-// q = [x, x', z_front, z_rear, z_front', z_rear'] (16) for INERTIAL, where z
-// is the moving mass's displacement relative to its mount on the frame (same
-// positive direction as y_f).
+// q = [x, x', actuator states] for INERTIAL, the actuator block's states in
+// its own order (control/actuator_path.h): [z_front, z_rear, z_front',
+// z_rear'] (16) with direct force feedback, then the inner loops' integrals
+// (18) with an integral or phase-lag loop.
 //
-// INERTIAL (paper eqs. 3-8): m_p (z'' + y_m'') + c_p z' + k_p z = F_a with the
-// mount y_m = y_f +- l_m psi_f; the force on the frame is
-// F_t = c_p z' + k_p z - F_a and the inner loop F_a = -h_f (F_c - F_t), solved
-// for F_a:  F_t = (c_p z' + k_p z + h_f F_c) / (1 + h_f). The y_m'' coupling is
-// kept in full.
+// The bogie and the actuator block are coupled through the force on the
+// frame (x'' gains Minv B F_t) and the mounts' acceleration
+// a_m = B^T x'' (the y_m'' coupling, kept in full).
 #pragma once
 
 #include <Eigen/Dense>
@@ -33,6 +32,9 @@ struct ContinuousPlant {
   Eigen::MatrixXd C_f, D_f;  // 2 x n, 2 x 2
   Eigen::MatrixXd C_a, D_a;  // coil force; zero rows for IDEAL
   Eigen::MatrixXd C_z;       // stroke; zero rows for IDEAL
+  // Modes at s = 0 of the actuators' integral inner loops (one per
+  // actuator): structural, the frame never feels them.
+  int actuator_integrators = 0;
 
   // Frame lateral displacement and yaw are q(4) and q(5) in both layouts.
   static constexpr int kFrameLateral = 4;

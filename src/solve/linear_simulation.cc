@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "control/loop_limits.h"
 #include "core/errors.h"
 #include "core/validate.h"
 #include "solve/continuous_plant.h"
@@ -60,7 +61,11 @@ void LinearSimulationConfig::Validate(std::string_view prefix) const {
     throw InvalidArgument(fmt::format("{} must be < duration ({} s), got {}",
                                       f("settle_time"), duration, settle_time));
   }
-  if (controller) controller->Validate(f("controller"));
+  if (controller) {
+    controller->Validate(f("controller"));
+    RequireDelayWithinLimit(f("controller.delay"), controller->delay, f("sample_time"),
+                            sample_time);
+  }
   actuator.Validate(f("actuator"));
 }
 
@@ -177,7 +182,7 @@ StabilityReport LinearSimulationCase::Stability(
   const DiscretePlant d = impl_->DiscreteFor(controller);
   const ClosedLoop cl =
       MakeClosedLoop(p, d, *controller, impl_->config.bogie.actuator_lever_arm);
-  const StabilityVerdict v = JudgeStability(cl.A, p.inertial ? cl.integrating_channels : 0);
+  const StabilityVerdict v = JudgeStability(cl.A, cl.structural);
   report.stable = v.stable;
   report.spectral_radius = v.spectral_radius;
   report.structural_modes = v.structural_modes;

@@ -2,27 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
+#include <fmt/format.h>
+#include <lapacke.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "control/pid_channel.h"
+#include "control/allocation.h"
+#include "control/sampled_controller.h"
+#include "core/errors.h"
 
 namespace railstab {
-
-DelaySplit SplitDelay(double delay, double T) {
-  const double samples = delay / T;
-  const double nearest = std::round(samples);
-  DelaySplit s;
-  if (std::abs(samples - nearest) <= 1e-9 * std::max(1.0, samples)) {
-    s.whole = static_cast<int>(nearest);
-    s.remainder = 0;
-  } else {
-    s.whole = static_cast<int>(std::floor(samples));
-    s.remainder = delay - s.whole * T;
-  }
-  return s;
-}
 
 namespace {
 
@@ -53,6 +44,12 @@ DiscretePlant Discretise(const ContinuousPlant& p, double T, double delay) {
   aug.block(0, n + 4, n, 2) = p.B_c;
   aug.block(n, n + 2, 2, 2).setIdentity();
   const Eigen::MatrixXd e = (aug * T).exp();
+  if (!e.allFinite()) {
+    throw NumericalError(fmt::format(
+        "the plant's discretisation at sample_time {} s is not finite (parameters too large "
+        "for double precision)",
+        T));
+  }
   d.Phi = e.block(0, 0, n, n);
   const Eigen::MatrixXd Pe = e.block(0, n, n, 2);
   const Eigen::MatrixXd Pv = e.block(0, n + 2, n, 2);
@@ -72,107 +69,83 @@ DiscretePlant Discretise(const ContinuousPlant& p, double T, double delay) {
   return d;
 }
 
-Eigen::Matrix2d AllocationMatrix(double lm) {
-  Eigen::Matrix2d a;
-  a << 0.5, 0.5 / lm,
-       0.5, -0.5 / lm;
-  return a;
-}
-
 ClosedLoop MakeClosedLoop(const ContinuousPlant& p, const DiscretePlant& d,
                           const ControllerConfig& c, double lever_arm) {
   const int n = p.n;
-  const DiscretePid lat(c.lateral, d.T, c.derivative_filter_time);
-  const DiscretePid yaw(c.yaw_gains(), d.T, c.derivative_filter_time);
-  const int nl = lat.states(), ny = yaw.states(), nc = nl + ny;
-  const int m = d.delay.whole + (d.split() ? 1 : 0);  // commands kept in the line
-  const int N = n + nc + 2 * m;
+  const ControllerStateSpace ctrl = SampledController(c, d.T).StateSpace();
+  const DelayLineStateSpace line(d.delay);
+  const int nc = ctrl.states(), nw = line.states();
+  const int N = n + nc + nw;
 
-  // e_k = E q_k
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(2, n);
-  E(0, ContinuousPlant::kFrameLateral) = -c.measurement_scale_y;
-  E(1, ContinuousPlant::kFrameYaw) = -c.measurement_scale_psi;
+  // y_k = Cm q_k, the measured [y_f, psi_f].
+  Eigen::MatrixXd Cm = Eigen::MatrixXd::Zero(2, n);
+  Cm(0, ContinuousPlant::kFrameLateral) = 1;
+  Cm(1, ContinuousPlant::kFrameYaw) = 1;
 
-  // out_k = Cc c_{k-1} + Dc e_k (block diagonal over the two channels)
-  Eigen::MatrixXd Ac = Eigen::MatrixXd::Zero(nc, nc), Bc = Eigen::MatrixXd::Zero(nc, 2);
-  Eigen::MatrixXd Cc = Eigen::MatrixXd::Zero(2, nc), Dc = Eigen::MatrixXd::Zero(2, 2);
-  Ac.block(0, 0, nl, nl) = lat.Ac;
-  Ac.block(nl, nl, ny, ny) = yaw.Ac;
-  Bc.block(0, 0, nl, 1) = lat.Bc;
-  Bc.block(nl, 1, ny, 1) = yaw.Bc;
-  Cc.block(0, 0, 1, nl) = lat.Cc;
-  Cc.block(1, nl, 1, ny) = yaw.Cc;
-  Dc(0, 0) = lat.Dc(0, 0);
-  Dc(1, 1) = yaw.Dc(0, 0);
-
-  // u_k = U X_k
+  // u_k = U X_k: the allocated controller output.
   const Eigen::Matrix2d alloc = AllocationMatrix(lever_arm);
   Eigen::MatrixXd U = Eigen::MatrixXd::Zero(2, N);
-  U.block(0, 0, 2, n) = alloc * Dc * E;
-  U.block(0, n, 2, nc) = alloc * Cc;
+  U.block(0, 0, 2, n) = alloc * ctrl.D * Cm;
+  U.block(0, n, 2, nc) = alloc * ctrl.C;
 
-  // u_{k-j} as a row block of X_k: j = 0 is U, j >= 1 is delay-line slot j.
+  // u_{k-j} as a row block of X_k: j = 0 is U, j >= 1 a delay-line slot.
   auto command = [&](int j) -> Eigen::MatrixXd {
     if (j == 0) return U;
     Eigen::MatrixXd s = Eigen::MatrixXd::Zero(2, N);
-    s.block(0, n + nc + 2 * (j - 1), 2, 2).setIdentity();
+    s.rightCols(nw) = line.Lag(j);
     return s;
   };
 
   ClosedLoop cl;
-  cl.integrating_channels = lat.integrators + yaw.integrators;
+  cl.integrating_channels = ctrl.integrators;
+  cl.structural = (p.inertial ? ctrl.integrators : 0) + p.actuator_integrators;
   cl.A = Eigen::MatrixXd::Zero(N, N);
   cl.A.block(0, 0, n, n) = d.Phi;
   cl.A.topRows(n) += d.G_new * command(d.delay.whole);
   if (d.split()) cl.A.topRows(n) += d.G_old * command(d.delay.whole + 1);
-  cl.A.block(n, 0, nc, n) = Bc * E;
-  cl.A.block(n, n, nc, nc) = Ac;
-  if (m > 0) {
-    cl.A.block(n + nc, 0, 2, N) = U;
-    for (int j = 1; j < m; ++j) {
-      cl.A.block(n + nc + 2 * j, n + nc + 2 * (j - 1), 2, 2).setIdentity();
-    }
+  cl.A.block(n, 0, nc, n) = ctrl.B * Cm;
+  cl.A.block(n, n, nc, nc) = ctrl.A;
+  if (nw > 0) {
+    cl.A.bottomRows(nw) = line.B * U;
+    cl.A.bottomRightCorner(nw, nw) += line.A;
   }
   return cl;
 }
 
-Eigen::MatrixXd BalanceMatrix(Eigen::MatrixXd A) {
-  const Eigen::Index n = A.rows();
-  for (bool converged = false; !converged;) {
-    converged = true;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double c = A.col(i).cwiseAbs().sum() - std::abs(A(i, i));
-      const double r = A.row(i).cwiseAbs().sum() - std::abs(A(i, i));
-      if (c == 0 || r == 0) continue;
-      double f = 1, cs = c, rs = r;
-      while (cs < rs / 2) {
-        cs *= 2;
-        rs /= 2;
-        f *= 2;
-      }
-      while (cs >= rs * 2) {
-        cs /= 2;
-        rs *= 2;
-        f /= 2;
-      }
-      if (cs + rs < 0.95 * (c + r)) {
-        converged = false;
-        A.col(i) *= f;
-        A.row(i) /= f;
-      }
-    }
+Eigen::VectorXcd Eigenvalues(const Eigen::MatrixXd& A, const char* what) {
+  const lapack_int n = static_cast<lapack_int>(A.rows());
+  if (!A.allFinite()) {
+    throw NumericalError(fmt::format(
+        "{}: the {} x {} matrix has non-finite entries (gains or parameters too large for "
+        "double precision)",
+        what, n, n));
   }
-  return A;
+  if (n == 0) return Eigen::VectorXcd();
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor> a = A;
+  std::vector<double> wr(n), wi(n), scale(n), rconde(n), rcondv(n);
+  lapack_int ilo = 0, ihi = 0;
+  double abnrm = 0;
+  const lapack_int info = LAPACKE_dgeevx(LAPACK_COL_MAJOR, 'B', 'N', 'N', 'N', n, a.data(), n,
+                                         wr.data(), wi.data(), nullptr, 1, nullptr, 1, &ilo,
+                                         &ihi, scale.data(), &abnrm, rconde.data(),
+                                         rcondv.data());
+  if (info != 0) {
+    throw NumericalError(fmt::format(
+        "{}: LAPACK dgeevx failed (info {}: {}) on the {} x {} matrix", what, info,
+        info > 0 ? "the QR iteration did not converge" : "an argument was illegal", n, n));
+  }
+  Eigen::VectorXcd z(n);
+  for (lapack_int i = 0; i < n; ++i) z[i] = {wr[i], wi[i]};
+  return z;
 }
 
 ClassifiedEigenvalues ClassifyEigenvalues(const Eigen::MatrixXd& A, int structural) {
   // The closed loop mixes states in m and rad with delay-line states in N:
-  // its entries span about 1e-10 to 5e7, and Eigen's solver does not balance.
-  // Unbalanced, about 15 % of random PID candidates on the paper case got the
-  // wrong verdict (checked against balanced long-double eigenvalues).
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(BalanceMatrix(A), /*computeEigenvectors=*/false);
+  // its entries span about 1e-10 to 5e7. Unbalanced, about 15 % of random
+  // PID candidates on the paper case got the wrong verdict (checked against
+  // balanced long-double eigenvalues); dgeevx balances first.
   ClassifiedEigenvalues c;
-  c.z = solver.eigenvalues();
+  c.z = Eigenvalues(A, "closed-loop eigenvalues");
   const int n = static_cast<int>(c.z.size());
   c.structural.assign(n, false);
   std::vector<int> order(n);
@@ -193,9 +166,12 @@ StabilityVerdict JudgeStability(const Eigen::MatrixXd& A, int structural) {
     if (c.structural[i]) {
       ++v.structural_modes;
     } else {
-      v.spectral_radius = std::max(v.spectral_radius, std::abs(c.z[i]));
+      const double r = std::abs(c.z[i]);
+      v.spectral_radius = std::isnan(r) ? std::numeric_limits<double>::infinity()
+                                        : std::max(v.spectral_radius, r);
     }
   }
+  // A NaN radius is never "stable" (the comparison is false).
   v.stable = v.spectral_radius < 1.0;
   return v;
 }

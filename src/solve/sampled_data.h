@@ -1,6 +1,7 @@
 // Exact discretisation of the continuous plant at the control sample time T,
 // and the sampled-data closed loop with the loop delay as shift states
-// (spec/linear-bogie.md §4, §6).
+// (docs/model.md, "Exact time stepping"), assembled from the state-space
+// faces of the loop blocks (control/).
 //
 // Over one interval [t_k, t_k + T] the track input is the first-order hold
 // between e_k and e_{k+1}, and the command is held. With the delay
@@ -20,48 +21,43 @@
 #include <Eigen/Dense>
 
 #include "control/controller_config.h"
+#include "control/delay_line.h"
 #include "solve/continuous_plant.h"
 
 namespace railstab {
-
-struct DelaySplit {
-  int whole = 0;       // d, samples
-  double remainder = 0;  // delta, s, in [0, T)
-};
-// Splits tau into whole samples and a remainder; a remainder within 1e-9 T
-// of 0 or T counts as a whole number of samples.
-DelaySplit SplitDelay(double delay, double sample_time);
 
 struct DiscretePlant {
   double T = 0;
   DelaySplit delay;
   Eigen::MatrixXd Phi, H0, H1, G_new, G_old;
-  bool split() const { return delay.remainder > 0; }
+  bool split() const { return delay.split(); }
 };
 
 DiscretePlant Discretise(const ContinuousPlant& plant, double sample_time, double delay);
 
 // The closed loop X_{k+1} = A_cl X_k (track input off), with
-// X_k = [q_k, controller states, u_{k-1} .. u_{k-m}].
+// X_k = [q_k, controller states, u_{k-1} .. u_{k-m}]: the discrete plant,
+// the controller's state space, the allocation and the delay line's shift
+// register (control/).
 struct ClosedLoop {
   Eigen::MatrixXd A;
   int integrating_channels = 0;  // PID channels with ki != 0
+  // Modes at z = 1 that the frame never feels and that stability verdicts
+  // exclude: the PID integrators when the actuators are inertial (they pass
+  // no steady force) and the actuators' own integral inner loops.
+  int structural = 0;
 };
 ClosedLoop MakeClosedLoop(const ContinuousPlant& plant, const DiscretePlant& discrete,
                           const ControllerConfig& controller, double lever_arm);
 
-// Allocation of the lateral force F_y and yaw moment M to the two actuators:
-//   F_front = F_y / 2 + M / (2 l_m),  F_rear = F_y / 2 - M / (2 l_m).
-Eigen::Matrix2d AllocationMatrix(double lever_arm);
+// Eigenvalues of a real square matrix by LAPACK's dgeevx with balancing
+// (permutation and scaling). A non-finite entry or a QR iteration that does
+// not converge throws NumericalError naming `what`.
+Eigen::VectorXcd Eigenvalues(const Eigen::MatrixXd& A, const char* what);
 
-// D^-1 A D with D a power-of-two diagonal that equalises row and column norms
-// (Parlett-Reinsch balancing; exact, since the scaling is by powers of two).
-Eigen::MatrixXd BalanceMatrix(Eigen::MatrixXd A);
-
-// Eigenvalues z of a sampled-data loop, computed on the balanced matrix, with
-// up to `structural` of them, those
-// within 1e-6 of z = 1, flagged as structural modes (an integrator driving an
-// inertial actuator: the bogie never feels it, spec §6).
+// Eigenvalues z of a sampled-data loop, with up to `structural` of them,
+// those within 1e-6 of z = 1, flagged as structural modes (an integrator
+// driving an inertial actuator: the bogie never feels it, docs/model.md).
 struct ClassifiedEigenvalues {
   Eigen::VectorXcd z;
   std::vector<bool> structural;

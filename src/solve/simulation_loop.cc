@@ -2,11 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <string>
+
+#include <fmt/format.h>
 
 #include <Eigen/Dense>
 
-#include "control/pid_channel.h"
+#include "control/loop_clock.h"
+#include "control/sampled_loop.h"
 #include "core/errors.h"
 
 namespace railstab {
@@ -36,96 +41,60 @@ struct RmsMax {
   }
 };
 
-// The commands of the PID (allocated to the actuators) and the delay line.
-class CommandPath {
+// The bogie advanced by its exact discretisation: the fused step
+// q_{k+1} = W [q; e_k; e_{k+1}; u_new; u_old], fixed size so that the
+// product is unrolled (the optimisation's hot loop).
+template <int N>
+class LinearSampledPlant {
  public:
-  explicit CommandPath(const LoopSetup& s)
-      : delay_(s.discrete->delay.whole),
-        ring_(static_cast<std::size_t>(delay_) + 2, Eigen::Vector2d::Zero()) {
-    if (s.controller) {
-      const auto& c = *s.controller;
-      lateral_.emplace(c.lateral, s.sample_time, c.derivative_filter_time);
-      yaw_.emplace(c.yaw_gains(), s.sample_time, c.derivative_filter_time);
-      scale_y_ = c.measurement_scale_y;
-      scale_psi_ = c.measurement_scale_psi;
-      alloc_ = AllocationMatrix(s.lever_arm);
-    }
+  using State = Eigen::Matrix<double, N, 1>;
+  LinearSampledPlant(const DiscretePlant& d, const std::vector<double>& e1,
+                     const std::vector<double>& e2)
+      : e1_(e1), e2_(e2) {
+    W_ << d.Phi, d.H0, d.H1, d.G_new, d.G_old;
   }
-
-  struct Commands {
-    Eigen::Vector2d computed;  // u_k, from the frame at t_k
-    Eigen::Vector2d newer;     // u_{k-d}
-    Eigen::Vector2d older;     // u_{k-d-1}
-  };
-
-  template <class Vec>
-  Commands Step(std::size_t k, const Vec& q) {
-    if (!lateral_) return {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
-    const double out_lat = lateral_->Update(-scale_y_ * q(ContinuousPlant::kFrameLateral));
-    const double out_yaw = yaw_->Update(-scale_psi_ * q(ContinuousPlant::kFrameYaw));
-    const std::size_t size = ring_.size();
-    ring_[k % size] = alloc_ * Eigen::Vector2d(out_lat, out_yaw);
-    auto at = [&](std::size_t lag) -> Eigen::Vector2d {
-      return k >= lag ? ring_[(k - lag) % size] : Eigen::Vector2d::Zero();
-    };
-    return {ring_[k % size], at(delay_), at(delay_ + 1)};
+  Eigen::Vector2d Measure() const {
+    return {q_(ContinuousPlant::kFrameLateral), q_(ContinuousPlant::kFrameYaw)};
   }
+  void Advance(std::size_t k, const ActingCommands& u) {
+    v_ << q_, e1_[k], e2_[k], e1_[k + 1], e2_[k + 1], u.newer, u.older;
+    q_.noalias() = W_ * v_;
+  }
+  const State& state() const { return q_; }
 
  private:
-  std::size_t delay_;
-  std::vector<Eigen::Vector2d> ring_;
-  std::optional<PidChannel> lateral_, yaw_;
-  double scale_y_ = 0, scale_psi_ = 0;
-  Eigen::Matrix2d alloc_ = Eigen::Matrix2d::Zero();
+  Eigen::Matrix<double, N, N + 8> W_;
+  State q_ = State::Zero();
+  Eigen::Matrix<double, N + 8, 1> v_;
+  const std::vector<double>& e1_;
+  const std::vector<double>& e2_;
 };
 
-// The fused step q_{k+1} = W [q; e_k; e_{k+1}; u_new; u_old], fixed size so
-// the product is unrolled (the optimisation's hot loop).
-template <int N>
-struct Stepper {
-  using State = Eigen::Matrix<double, N, 1>;
-  using Input = Eigen::Matrix<double, N + 8, 1>;
-  Eigen::Matrix<double, N, N + 8> W;
-
-  explicit Stepper(const DiscretePlant& d) {
-    W << d.Phi, d.H0, d.H1, d.G_new, d.G_old;
-  }
-};
-
-// Returns the number of samples recorded: all N + 1, or fewer when a stop
-// was requested. `checkpoint` runs every 4096 samples.
-template <int N, class Record, class Checkpoint>
-std::size_t Loop(const LoopSetup& s, const RunControl* control, Record&& record,
-                 Checkpoint&& checkpoint) {
-  const Stepper<N> stepper(*s.discrete);
-  CommandPath commands(s);
-  typename Stepper<N>::State q = Stepper<N>::State::Zero();
-  typename Stepper<N>::Input v;
-  const bool split = s.discrete->split();
-  const auto& e1 = *s.track1;
-  const auto& e2 = *s.track2;
-  for (std::size_t k = 0; k <= s.steps; ++k) {
-    const auto u = commands.Step(k, q);
-    // The command acting just after t_k: the older one while the split
-    // interval's first part runs.
-    record(k, q, split ? u.older : u.newer, u.computed);
-    if (k == s.steps) break;
-    if (control != nullptr && (k & 4095) == 4095) {
-      checkpoint(k + 1);
-      if (control->CancelRequested()) return k + 1;
-      control->ReportProgress(static_cast<double>(k + 1) / static_cast<double>(s.steps + 1));
-    }
-    v << q, e1[k], e2[k], e1[k + 1], e2[k + 1], u.newer, u.older;
-    q.noalias() = stepper.W * v;
-  }
-  return s.steps + 1;
+// Runs the loop on the case's plant; `record(k, q, u_at_sample, u_computed)`.
+template <int N, class Record>
+std::size_t LoopOn(const LoopSetup& s, const RunControl* control, Record&& record,
+                   std::function<void(std::size_t)> on_block) {
+  LinearSampledPlant<N> plant(*s.discrete, *s.track1, *s.track2);
+  std::optional<ControlPath> path;
+  if (s.controller) path.emplace(*s.controller, s.sample_time, s.lever_arm);
+  const DelaySplit& split = s.discrete->delay;
+  OfflineClock clock(control, s.steps + 1, std::move(on_block));
+  return RunSampledLoop(plant, path ? &*path : nullptr, clock, s.steps,
+                        [&](std::size_t k, const LinearSampledPlant<N>& p, const LoopCommands& u) {
+                          record(k, p.state(), u.acting.at_sample(split), u.computed);
+                        });
 }
 
-template <class Record, class Checkpoint>
+template <class Record>
 std::size_t Dispatch(const LoopSetup& s, const RunControl* control, Record&& record,
-                     Checkpoint&& checkpoint) {
-  if (s.plant->n == 12) return Loop<12>(s, control, record, checkpoint);
-  return Loop<16>(s, control, record, checkpoint);
+                     std::function<void(std::size_t)> on_block) {
+  switch (s.plant->n) {
+    case 12: return LoopOn<12>(s, control, record, std::move(on_block));
+    case 16: return LoopOn<16>(s, control, record, std::move(on_block));
+    case 18: return LoopOn<18>(s, control, record, std::move(on_block));
+    default:
+      throw NumericalError(fmt::format("no sampled loop for a plant of {} states", s.plant->n));
+  }
 }
 
 const char* kStateNames[] = {"y_w1", "psi_w1", "y_w2", "psi_w2", "y_f", "psi_f"};
@@ -240,7 +209,7 @@ std::array<double, 2> RunObjectiveLoop(const LoopSetup& s) {
     if (k < s.settle_index) return;
     yf.Add(q(ContinuousPlant::kFrameLateral));
     psif.Add(q(ContinuousPlant::kFrameYaw));
-  }, [](std::size_t) {});
+  }, {});
   return {yf.Statistic(), psif.Statistic()};
 }
 
