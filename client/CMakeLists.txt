@@ -9,7 +9,9 @@ add_library(railstab_client STATIC
   progress_display.cc
   spec_file.cc)
 target_include_directories(railstab_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(railstab_client PUBLIC railstab_service)
+# The CLI uses the conversion layer (spec files, JSON output) and the server
+# (embedded); it includes nothing of the runner or the kinds.
+target_link_libraries(railstab_client PUBLIC railstab_adapter railstab_service)
 
 add_executable(railstab main.cc)
 target_link_libraries(railstab PRIVATE railstab_client CLI11::CLI11)

@@ -9,13 +9,13 @@
 
 #include <fmt/format.h>
 
+#include "adapter/spec_json.h"
 #include "core/errors.h"
 #include "health_check.h"
 #include "job_client.h"
-#include "jobs/event_feed.h"
-#include "jobs/spec_json.h"
 #include "output.h"
 #include "progress_display.h"
+#include "railstab/v1/job_state.h"
 #include "service_host.h"
 #include "spec_file.h"
 
@@ -195,7 +195,7 @@ int CancelCommand(const ConnectionOptions& options, const std::string& job_id, b
   if (json) {
     std::printf("%s\n", OutcomeJson(job).c_str());
   } else {
-    std::printf("%s\n", jobs::IsTerminal(job.state()) ? v1::JobState_Name(job.state()).c_str()
+    std::printf("%s\n", v1::IsTerminal(job.state()) ? v1::JobState_Name(job.state()).c_str()
                                                       : "cancelling");
   }
   return kExitOk;

@@ -3,7 +3,7 @@
 #include <google/protobuf/struct.pb.h>
 #include <fmt/format.h>
 
-#include "jobs/spec_json.h"
+#include "adapter/spec_json.h"
 #include "optimise/optimisation_config.h"
 
 namespace railstab::client {

@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "adapter/spec_json.h"
 #include "core/errors.h"
-#include "jobs/spec_json.h"
 
 namespace railstab::client {
 namespace {

@@ -30,7 +30,8 @@ foreach(proto ${RAILSTAB_PROTOS})
 endforeach()
 
 add_library(railstab_proto STATIC ${PROTO_SRCS})
-target_include_directories(railstab_proto PUBLIC ${GEN_DIR})
+# job_state.h: hand-written helpers on the generated types, beside the .proto.
+target_include_directories(railstab_proto PUBLIC ${GEN_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(railstab_proto PUBLIC protobuf::libprotobuf)
 # Generated code is not ours to keep warning-clean.
 target_compile_options(railstab_proto PRIVATE -w)

@@ -9,8 +9,7 @@ add_library(railstab_service STATIC
   token_auth.cc)
 target_include_directories(railstab_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(railstab_service PUBLIC
-  railstab_lib railstab_grpc gRPC::grpc++ gRPC::grpc++_reflection
-  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared)
+  railstab_kinds railstab_runner railstab_grpc gRPC::grpc++ gRPC::grpc++_reflection)
 
 add_executable(railstab-server main.cc)
 target_link_libraries(railstab-server PRIVATE railstab_service CLI11::CLI11)

@@ -4,8 +4,9 @@
 
 #include <fmt/format.h>
 
-#include "jobs/event_feed.h"
-#include "jobs/job_errors.h"
+#include "railstab/v1/job_state.h"
+#include "runner/event_feed.h"
+#include "runner/job_errors.h"
 #include "status_mapping.h"
 #include "stream_reactors.h"
 
@@ -84,7 +85,7 @@ grpc::ServerWriteReactor<v1::ResultChunk>* JobServiceImpl::FetchResult(
   if (status.ok()) {
     status = StatusOf([&] {
       const v1::Job job = LoadJob(request->job_id());
-      if (!jobs::IsTerminal(job.state())) {
+      if (!v1::IsTerminal(job.state())) {
         throw jobs::FailedPrecondition(fmt::format(
             "job {} is {}; its results can be fetched once it has finished", job.id(),
             v1::JobState_Name(job.state())));

@@ -4,10 +4,10 @@
 // one SQLite transaction); streams are reactors (stream_reactors.h).
 #pragma once
 
-#include "jobs/event_hub.h"
-#include "jobs/job_runner.h"
-#include "jobs/job_store.h"
 #include "railstab/v1/job_service.grpc.pb.h"
+#include "runner/event_hub.h"
+#include "runner/job_runner.h"
+#include "runner/job_store.h"
 #include "token_auth.h"
 
 namespace railstab::server {

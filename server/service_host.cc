@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "job_service.h"
+#include "kinds/job_kinds.h"
 
 namespace railstab::server {
 namespace {

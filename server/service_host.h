@@ -13,7 +13,7 @@
 #include <grpcpp/channel.h>
 #include <grpcpp/server.h>
 
-#include "jobs/job_runner.h"
+#include "runner/job_runner.h"
 
 namespace railstab::server {
 

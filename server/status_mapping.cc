@@ -2,7 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "jobs/job_errors.h"
+#include "runner/job_errors.h"
 
 namespace railstab::server {
 

@@ -13,9 +13,9 @@
 
 #include <grpcpp/support/server_callback.h>
 
-#include "jobs/event_feed.h"
-#include "jobs/job_store.h"
 #include "railstab/v1/job_service.pb.h"
+#include "runner/event_feed.h"
+#include "runner/job_store.h"
 
 namespace railstab::server {
 

@@ -1,8 +1,33 @@
-# The simulation library: one folder per domain, no gRPC.
-file(GLOB_RECURSE RAILSTAB_LIB_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+# Four layers, one STATIC target each, all with the include root src/
+# (README.md, Layout).
+
+# The simulation library: one folder per domain, no protobuf, no gRPC.
+set(RAILSTAB_LIB_DOMAINS core model track control solve analysis optimise)
+set(RAILSTAB_LIB_SOURCES)
+foreach(domain ${RAILSTAB_LIB_DOMAINS})
+  file(GLOB domain_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${domain}/*.cc)
+  list(APPEND RAILSTAB_LIB_SOURCES ${domain_sources})
+endforeach()
+
 add_library(railstab_lib STATIC ${RAILSTAB_LIB_SOURCES})
 target_include_directories(railstab_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(railstab_lib
-  PUBLIC Eigen3::Eigen railstab_proto spdlog::spdlog fmt::fmt Threads::Threads
-         SQLite::SQLite3 Pagmo::pagmo)
+  PUBLIC Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+         spdlog::spdlog fmt::fmt Threads::Threads Pagmo::pagmo)
+
+# The job machinery: runner, store, events, the JobKind interface. Knows the
+# API's messages, not the conversion of them nor any kind.
+file(GLOB RAILSTAB_RUNNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runner/*.cc)
+add_library(railstab_runner STATIC ${RAILSTAB_RUNNER_SOURCES})
+target_link_libraries(railstab_runner
+  PUBLIC railstab_lib railstab_proto SQLite::SQLite3 spdlog::spdlog fmt::fmt)
+
+# The one protobuf <-> library conversion layer (and the result file formats).
+file(GLOB RAILSTAB_ADAPTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/adapter/*.cc)
+add_library(railstab_adapter STATIC ${RAILSTAB_ADAPTER_SOURCES})
+target_link_libraries(railstab_adapter PUBLIC railstab_lib railstab_proto fmt::fmt)
+
+# The job kinds: convert, run the library, write results.
+file(GLOB RAILSTAB_KINDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kinds/*.cc)
+add_library(railstab_kinds STATIC ${RAILSTAB_KINDS_SOURCES})
+target_link_libraries(railstab_kinds PUBLIC railstab_adapter railstab_runner railstab_lib)

@@ -3,8 +3,7 @@ file(GLOB_RECURSE RAILSTAB_UNIT_TESTS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cc)
 add_executable(railstab_unit_tests ${RAILSTAB_UNIT_TESTS})
 target_link_libraries(railstab_unit_tests PRIVATE
-  railstab_lib SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
-  GTest::gtest GTest::gtest_main GTest::gmock)
+  railstab_kinds GTest::gtest GTest::gtest_main GTest::gmock)
 target_compile_definitions(railstab_unit_tests PRIVATE
   RAILSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include(GoogleTest)

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <fmt/format.h>
 
+#include "adapter/spec_conversion.h"
+#include "adapter/spec_json.h"
 #include "harness.h"
-#include "jobs/spec_conversion.h"
-#include "jobs/spec_json.h"
 #include "test_util.h"
 
 namespace railstab::testing {

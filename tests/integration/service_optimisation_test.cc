@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "adapter/spec_json.h"
 #include "harness.h"
-#include "jobs/spec_json.h"
 #include "test_util.h"
 
 namespace railstab::testing {

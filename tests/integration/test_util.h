@@ -45,7 +45,7 @@ inline v1::Job SubmitJson(client::Connection& connection, const std::string& jso
 
 }  // namespace railstab::testing
 
-#include "jobs/spec_json.h"
+#include "adapter/spec_json.h"
 
 namespace railstab::testing {
 inline v1::Job SubmitJson(client::Connection& connection, const std::string& json) {

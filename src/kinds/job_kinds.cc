@@ -1,0 +1,13 @@
+#include "kinds/job_kinds.h"
+
+namespace railstab::jobs {
+
+JobKindRegistry DefaultJobKinds() {
+  JobKindRegistry registry;
+  registry.Add(MakeLinearSimulationJob());
+  registry.Add(MakeLinearAnalysisJob());
+  registry.Add(MakeOptimisationJob());
+  return registry;
+}
+
+}  // namespace railstab::jobs
