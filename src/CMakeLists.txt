@@ -1,5 +1,6 @@
 # Four layers, one STATIC target each, all with the include root src/
-# (README.md, Layout).
+# (README.md, Layout). tests/layering/ checks that no file includes a layer
+# its target does not depend on, and links each target alone.
 
 # The simulation library: one folder per domain, no protobuf, no gRPC.
 set(RAILSTAB_LIB_DOMAINS core model track control solve analysis optimise)

@@ -9,6 +9,22 @@ target_compile_definitions(railstab_unit_tests PRIVATE
 include(GoogleTest)
 gtest_discover_tests(railstab_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# The layers (README.md, Layout). `layering`: no file includes a layer it must
+# not. `link_<target>`: each layer's whole archive links with only its declared
+# dependencies, so a dependency used but not declared fails the build.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS unit)
+foreach(layer lib runner adapter kinds)
+  add_executable(railstab_link_${layer} layering/link_check.cc)
+  target_link_libraries(railstab_link_${layer} PRIVATE
+    "$<LINK_LIBRARY:WHOLE_ARCHIVE,railstab_${layer}>")
+  add_test(NAME link_${layer} COMMAND railstab_link_${layer})
+  set_tests_properties(link_${layer} PROPERTIES LABELS unit)
+endforeach()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
