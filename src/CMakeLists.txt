@@ -10,6 +10,22 @@ foreach(domain ${RAILSTAB_LIB_DOMAINS})
   list(APPEND RAILSTAB_LIB_SOURCES ${domain_sources})
 endforeach()
 
+# Presets are data (data/presets/), embedded as generated sources so the
+# library needs no file at run time.
+set(RAILSTAB_EMBED_DIR ${CMAKE_CURRENT_BINARY_DIR}/embedded)
+foreach(preset paper kalker_70kN)
+  set(input ${PROJECT_SOURCE_DIR}/data/presets/bogie/${preset}.csv)
+  set(output ${RAILSTAB_EMBED_DIR}/bogie_preset_${preset}.cc)
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output}
+            -DSYMBOL=bogie_preset_${preset} -DSOURCE_ROOT=${PROJECT_SOURCE_DIR}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+    DEPENDS ${input} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+    COMMENT "embed data/presets/bogie/${preset}.csv")
+  list(APPEND RAILSTAB_LIB_SOURCES ${output})
+endforeach()
+
 add_library(railstab_lib STATIC ${RAILSTAB_LIB_SOURCES})
 target_include_directories(railstab_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(railstab_lib
