@@ -6,19 +6,28 @@
 
 #include "core/errors.h"
 #include "core/validate.h"
+#include "model/bogie_preset.h"
 
 namespace railstab {
+namespace embedded {
+// data/presets/bogie/<name>.csv, generated into the build (src/CMakeLists.txt).
+extern const char bogie_preset_paper[];
+extern const char bogie_preset_kalker_70kN[];
+}  // namespace embedded
 
-BogieParameters BogieParameters::Paper() { return BogieParameters{}; }
+// Parsed once, on first use; the sources of every value are in the files.
+BogieParameters BogieParameters::Paper() {
+  static const BogieParameters preset = ParseBogiePreset("paper", embedded::bogie_preset_paper);
+  return preset;
+}
 
 // Hertz contact with Kalker's coefficients at a 70 kN wheel load (r0 = 0.46 m,
 // rail crown R300), per contact. With these the passive bogie's linear critical
 // speed is about 262 km/h (docs/deviations.md).
 BogieParameters BogieParameters::Kalker70kN() {
-  BogieParameters p;
-  p.longitudinal_creep_coefficient = 1.14e7;
-  p.lateral_creep_coefficient = 1.03e7;
-  return p;
+  static const BogieParameters preset =
+      ParseBogiePreset("kalker_70kN", embedded::bogie_preset_kalker_70kN);
+  return preset;
 }
 
 std::vector<std::string_view> BogieParameters::PresetNames() { return {"paper", "kalker_70kN"}; }
