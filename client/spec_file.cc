@@ -1,13 +1,14 @@
 #include "spec_file.h"
 
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
 
 #include "core/errors.h"
+#include "jobs/service_limits.h"
 #include "jobs/spec_json.h"
+#include "track/track_csv.h"
 
 namespace railstab::client {
 namespace {
@@ -20,53 +21,20 @@ std::string ReadText(const std::filesystem::path& path, std::string_view what) {
   return text.str();
 }
 
-double ParseNumber(std::string_view text, const std::filesystem::path& file, int line) {
-  const std::string copy(text);
-  char* end = nullptr;
-  const double value = std::strtod(copy.c_str(), &end);
-  if (copy.empty() || end == copy.c_str() || *end != '\0') {
-    throw InvalidArgument(
-        fmt::format("track file {} line {}: '{}' is not a number", file.string(), line, copy));
-  }
-  return value;
-}
-
-std::string Trim(std::string s) {
-  const auto first = s.find_first_not_of(" \t\r");
-  const auto last = s.find_last_not_of(" \t\r");
-  return first == std::string::npos ? std::string() : s.substr(first, last - first + 1);
-}
-
 }  // namespace
 
 void ResolveTrackFile(v1::Track* track, const std::filesystem::path& base_dir) {
   if (track->file().empty()) return;
-  const std::filesystem::path file = base_dir / track->file();
-  std::istringstream in(ReadText(file, "track file"));
-  std::string line;
-  int number = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++number;
-    line = Trim(line);
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      if (line != "distance,alignment") {
-        throw InvalidArgument(fmt::format(
-            "track file {} must start with the header 'distance,alignment', got '{}'",
-            file.string(), line));
-      }
-      header = true;
-      continue;
-    }
-    const auto comma = line.find(',');
-    if (comma == std::string::npos) {
-      throw InvalidArgument(fmt::format("track file {} line {}: expected 'distance,alignment'",
-                                        file.string(), number));
-    }
-    track->add_distance(ParseNumber(Trim(line.substr(0, comma)), file, number));
-    track->add_alignment(ParseNumber(Trim(line.substr(comma + 1)), file, number));
+  if (track->distance_size() > 0 || track->alignment_size() > 0) {
+    throw InvalidArgument(fmt::format(
+        "track file {}: a track is either a file or distance/alignment rows, not both",
+        track->file()));
   }
+  // The server checks the rows again against its own limits.
+  const TrackRows rows =
+      ReadTrackCsvFile(base_dir / track->file(), jobs::ServiceLimits{}.max_track_rows);
+  track->mutable_distance()->Assign(rows.distance.begin(), rows.distance.end());
+  track->mutable_alignment()->Assign(rows.alignment.begin(), rows.alignment.end());
   track->clear_file();
 }
 

@@ -13,7 +13,8 @@ namespace railstab::client {
 v1::JobSpec LoadSpecFile(const std::filesystem::path& path);
 
 // Fills track.distance / track.alignment from the CSV named by track.file
-// ("distance,alignment" header, m, m) and clears `file`.
+// (read by ReadTrackCsvFile, track/track_csv.h) and clears `file`. A spec
+// with both a file and rows is an InvalidArgument.
 void ResolveTrackFile(v1::Track* track, const std::filesystem::path& base_dir);
 
 }  // namespace railstab::client

@@ -11,6 +11,7 @@
 // Both are immutable after construction and safe to share between threads.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -81,9 +82,11 @@ class TabulatedIrregularity final : public TrackIrregularity {
   // `field` is the table's full field path (e.g. "track.file"), used verbatim.
   TabulatedIrregularity(std::vector<double> distance, std::vector<double> alignment,
                         std::string_view field = "track");
-  // Parses CSV text with header "distance,alignment" (m, m).
+  // Parses CSV text with ParseTrackCsv (track/track_csv.h), `field` naming
+  // it in messages.
   static TabulatedIrregularity FromCsv(std::string_view csv_text,
-                                       std::string_view field = "track");
+                                       std::string_view field = "track",
+                                       std::size_t max_rows = SIZE_MAX);
 
   double Alignment(double s) const override;  // linear interpolation
 

@@ -362,33 +362,39 @@ TEST(IrregularityValidationTest, EachBadTableHasItsOwnMessage) {
               HasSubstr("track.file row 3: distance must be strictly increasing (got 1 after 1)"));
 }
 
+// The reader's own cases are in track_csv_test.cc; FromCsv passes `field`
+// through and counts lines of the text.
 TEST(IrregularityValidationTest, EachBadCsvHasItsOwnMessage) {
   auto csv = [](const char* text) {
     return ErrorOf([&] { TabulatedIrregularity::FromCsv(text, "track.file"); });
   };
   EXPECT_THAT(csv(" \r\n\n"), HasSubstr("track.file is empty"));
   EXPECT_THAT(csv("s,y\n0,0\n1,0\n"),
-              HasSubstr("track.file header must be 'distance,alignment', got 's,y'"));
+              HasSubstr("track.file line 1: header must be 'distance,alignment', got 's,y'"));
   EXPECT_THAT(csv("distance,alignment,cant\n0,0,0\n1,0,0\n"),
               HasSubstr("header must be 'distance,alignment', got 'distance,alignment,cant'"));
   EXPECT_THAT(csv("distance,alignment\n0,0\n"),
               HasSubstr("track.file must have at least 2 rows, got 1"));
   EXPECT_THAT(csv("distance,alignment\n0,0\n1\n"),
-              HasSubstr("track.file row 2: expected 2 columns (distance,alignment), got 1"));
+              HasSubstr("track.file line 3: expected 2 columns (distance,alignment), got 1"));
   EXPECT_THAT(csv("distance,alignment\n0,0\n1,0,5\n"),
-              HasSubstr("track.file row 2: expected 2 columns (distance,alignment), got 3"));
+              HasSubstr("track.file line 3: expected 2 columns (distance,alignment), got 3"));
   EXPECT_THAT(csv("distance,alignment\n0,0\n1,0\n2x,0\n"),
-              HasSubstr("track.file row 3, column distance: cannot parse '2x' as a number"));
+              HasSubstr("track.file line 4: column distance: cannot parse '2x' as a number"));
   EXPECT_THAT(csv("distance,alignment\n0,0\n1, \n"),
-              HasSubstr("track.file row 2, column alignment: cannot parse '' as a number"));
+              HasSubstr("track.file line 3: column alignment: cannot parse '' as a number"));
   EXPECT_THAT(
       csv("distance,alignment\n0,1e999\n1,0\n"),
-      HasSubstr("row 1, column alignment: cannot parse '1e999' as a number (out of range)"));
-  EXPECT_THAT(csv("distance,alignment\n0,0\n\n1,0\n"), HasSubstr("track.file row 2 is blank"));
+      HasSubstr("line 2: column alignment: cannot parse '1e999' as a number (out of range)"));
   EXPECT_THAT(csv("distance,alignment\n0,0\n1,nan\n"),
-              HasSubstr("track.file row 2: alignment must be a finite number, got nan"));
+              HasSubstr("track.file line 3: alignment must be a finite number, got nan"));
   EXPECT_THAT(csv("distance,alignment\n0,0\n-1,0\n"),
-              HasSubstr("track.file row 2: distance must be strictly increasing (got -1 after 0)"));
+              HasSubstr("track.file line 3: distance must be strictly increasing "
+                        "(got -1 after 0 on line 2)"));
+  // Blank and comment lines are skipped (and counted).
+  const TabulatedIrregularity t =
+      TabulatedIrregularity::FromCsv("distance,alignment\n0,0\n\n# x\n1,0\n", "track.file");
+  EXPECT_EQ(t.last_distance(), 1.0);
 }
 
 }  // namespace
