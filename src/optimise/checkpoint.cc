@@ -5,8 +5,16 @@
 //   rng <std::mt19937 state, 625 numbers>
 //   population N        then N lines: kp ki kd f0 f1 feasible verified poles
 //   history H           then H lines: generation evaluations hv y_s phi_s elapsed
+// Parse() reads tokens separated by white space and rejects anything else:
+// integers out of their type's range, numbers with trailing characters,
+// counts N and H that the rest of the text cannot hold (each record needs
+// at least two bytes per token), and text after the last record.
+#include <charconv>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
+#include <system_error>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -40,9 +48,36 @@ void Expect(std::istream& in, std::string_view word) {
 
 template <class T>
 T ReadInt(std::istream& in) {
-  long long v = 0;
-  if (!(in >> v)) throw InvalidArgument("checkpoint: expected an integer");
-  return static_cast<T>(v);
+  static_assert(std::is_integral_v<T>);
+  std::string token;
+  in >> token;
+  T v = 0;
+  const char* const last = token.data() + token.size();
+  const auto [end, ec] = std::from_chars(token.data(), last, v);
+  if (token.empty() || ec != std::errc() || end != last) {
+    throw InvalidArgument(fmt::format("checkpoint: expected an integer in [{}, {}], got \"{}\"",
+                                      std::numeric_limits<T>::min(),
+                                      std::numeric_limits<T>::max(), token));
+  }
+  return v;
+}
+
+// A count of records of `tokens` tokens each, bounded by what the rest of
+// the text can hold, so that a short text cannot make a huge allocation.
+std::size_t ReadCount(std::istream& in, std::string_view what, std::size_t tokens,
+                      std::size_t text_size) {
+  const auto n = ReadInt<std::size_t>(in);
+  const auto pos = in.tellg();
+  const std::size_t remaining =
+      pos < 0 ? 0 : text_size - std::min(text_size, static_cast<std::size_t>(pos));
+  if (n > remaining / (2 * tokens)) {
+    throw InvalidArgument(fmt::format(
+        "checkpoint: {} {} needs at least {} bytes of records, only {} remain", what, n,
+        n > std::numeric_limits<std::size_t>::max() / (2 * tokens) ? std::string("many")
+                                                                   : std::to_string(n * 2 * tokens),
+        remaining));
+  }
+  return n;
 }
 
 }  // namespace
@@ -79,9 +114,7 @@ Checkpoint Checkpoint::Parse(const std::string& text) {
   std::getline(in, line);
   c.rng_state = line.empty() ? line : line.substr(1);
   Expect(in, "population");
-  const auto n = ReadInt<std::size_t>(in);
-  if (n > 10'000'000) throw InvalidArgument("checkpoint: population too large");
-  c.population.resize(n);
+  c.population.resize(ReadCount(in, "population", 8, text.size()));
   for (Individual& i : c.population) {
     for (double& x : i.x) x = ReadDouble(in);
     for (double& f : i.f) f = ReadDouble(in);
@@ -90,9 +123,7 @@ Checkpoint Checkpoint::Parse(const std::string& text) {
     i.unstable_poles = ReadInt<int>(in);
   }
   Expect(in, "history");
-  const auto h = ReadInt<std::size_t>(in);
-  if (h > 10'000'000) throw InvalidArgument("checkpoint: history too long");
-  c.history.resize(h);
+  c.history.resize(ReadCount(in, "history", 6, text.size()));
   for (GenerationRow& r : c.history) {
     r.generation = ReadInt<int>(in);
     r.evaluations = ReadInt<std::uint64_t>(in);
@@ -100,6 +131,10 @@ Checkpoint Checkpoint::Parse(const std::string& text) {
     r.best_y_s = ReadDouble(in);
     r.best_phi_s = ReadDouble(in);
     r.elapsed_s = ReadDouble(in);
+  }
+  std::string rest;
+  if (in >> rest) {
+    throw InvalidArgument(fmt::format("checkpoint: unexpected \"{}\" after the history", rest));
   }
   return c;
 }
