@@ -54,12 +54,14 @@ struct Parser {
     const std::string_view cell = Trim(raw);
     std::string_view digits = cell;
     // from_chars takes '-' but not '+'; one '+' is allowed, not "+-1".
-    if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+    const bool plus = !digits.empty() && digits.front() == '+';
+    if (plus) digits.remove_prefix(1);
+    const bool second_sign =
+        plus && !digits.empty() && (digits.front() == '+' || digits.front() == '-');
     double value = 0.0;
     const char* const last = digits.data() + digits.size();
     const auto [end, ec] = std::from_chars(digits.data(), last, value);
-    if (digits.empty() || digits.front() == '+' || ec == std::errc::invalid_argument ||
-        end != last) {
+    if (digits.empty() || second_sign || ec == std::errc::invalid_argument || end != last) {
       Fail(fmt::format("column {}: cannot parse {} as a number; {}", column, Quote(cell),
                        kNumberHint));
     }
