@@ -23,14 +23,17 @@ foreach(preset paper kalker_70kN)
             -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
     DEPENDS ${input} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
     COMMENT "embed data/presets/bogie/${preset}.csv")
-  list(APPEND RAILSTAB_LIB_SOURCES ${output})
+  list(APPEND RAILSTAB_PRESET_SOURCES ${output})
 endforeach()
+# Plain text constants, shared by the library and the fuzz build.
+add_library(railstab_presets STATIC ${RAILSTAB_PRESET_SOURCES})
 
 add_library(railstab_lib STATIC ${RAILSTAB_LIB_SOURCES})
 target_include_directories(railstab_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(railstab_lib
   PUBLIC Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
-         spdlog::spdlog fmt::fmt Threads::Threads Pagmo::pagmo lapacke)
+         spdlog::spdlog fmt::fmt Threads::Threads Pagmo::pagmo lapacke
+  PRIVATE railstab_presets)
 
 # The job machinery: runner, store, events, the JobKind interface. Knows the
 # API's messages, not the conversion of them nor any kind.
