@@ -2,7 +2,9 @@
 # End-to-end service benchmark, run by hand (not in CI):
 #  1. submit-to-first-event latency on loopback (median of 20),
 #  2. sustained throughput of short linear jobs with --workers 2,
-#  3. server RSS with 100 stored jobs and 10 idle watchers.
+#  3. cancel latency: `railstab cancel` of a running job until `watch` sees
+#     it end (a long simulation and an optimisation, median of 5 each),
+#  4. server RSS with 100 stored jobs and 10 idle watchers.
 #
 #   bench/service_bench.sh [BUILD_DIR]    (default: build)
 set -euo pipefail
@@ -69,7 +71,35 @@ lat = sorted(t(j["started_at"]) - t(j["created_at"]) for j in jobs)
 print("server-side: %d jobs in %.2f s of worker time span; median run %.1f ms; median queue wait %.1f ms"
       % (len(jobs), span, 1e3 * run[len(run) // 2], 1e3 * lat[len(lat) // 2]))'
 
-# 3. Memory: >= 100 stored jobs (we have 220), 10 idle watchers on a queued job.
+# 3. Cancel latency: from starting `railstab cancel` on a running job to the
+# end of `railstab watch` (which returns at the CANCELLED state change).
+# Was an assertion (< 1 s) in the integration tests; it is a figure here.
+cat >"$work/long_sim.json" <<'JSON'
+{"name": "cancel", "linear_simulation": {"duration": 1999, "track": {"harmonics": 200}}}
+JSON
+cat >"$work/long_opt.json" <<'JSON'
+{"name": "cancel", "optimisation": {"case": {"duration": 120, "track": {"harmonics": 500}},
+ "population": 24, "generations": 40, "seed": 5}}
+JSON
+for spec in long_sim long_opt; do
+  cancel=()
+  for _ in $(seq 5); do
+    id=$("$cli" submit "$work/$spec.json" --server "$addr")
+    for _ in $(seq 600); do
+      "$cli" status "$id" --json --server "$addr" | grep -q '"progress":0\.[1-9]' && break
+      sleep 0.05
+    done
+    t0=$(now)
+    "$cli" cancel "$id" --server "$addr" >/dev/null
+    "$cli" watch "$id" --server "$addr" >/dev/null 2>&1 || true
+    t1=$(now)
+    cancel+=("$(echo "($t1 - $t0) * 1000" | bc -l)")
+  done
+  printf 'cancel -> CANCELLED seen by watch (%s, 2 CLI starts included): median %.0f ms\n' \
+    "$spec" "$(printf '%s\n' "${cancel[@]}" | sort -n | sed -n 3p)"
+done
+
+# 4. Memory: >= 100 stored jobs (we have 220), 10 idle watchers on a queued job.
 "$cli" list --server "$addr" | wc -l | xargs printf 'stored jobs: %s\n'
 rss_before=$(awk '/VmRSS/ {print $2}' /proc/$server_pid/status)
 # Two jobs that spend a long time synthesising their track (little memory)

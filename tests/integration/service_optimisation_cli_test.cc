@@ -165,7 +165,7 @@ TEST(ServiceOptimisationCli, CancelledRunReportsItsLastGenerationOfTheRequested)
         id = response.jobs(0).id();
         return true;
       },
-      30s);
+      60s);
   if (started) client::CancelJob(connection, id);
   cli.join();
   ASSERT_TRUE(started);

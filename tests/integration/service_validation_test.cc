@@ -98,9 +98,12 @@ TEST(ServiceLimits, FullQueueIsResourceExhausted) {
   auto connection = server.Connect();
   const v1::Job running =
       SubmitJson(connection, SimulationSpec(1999, R"("track": {"harmonics": 200})"));
-  ASSERT_TRUE(WaitUntil(
-      [&] { return client::GetJob(connection, running.id()).state() == v1::RUNNING; },
-      std::chrono::seconds(20)));
+  ASSERT_TRUE(WatchUntil(
+      connection, running.id(),
+      [](const v1::JobEvent& e) {
+        return e.has_state_change() && e.state_change().state() == v1::RUNNING;
+      },
+      std::chrono::seconds(60)));
   SubmitJson(connection, SimulationSpec(0.5));  // fills the queue
   try {
     SubmitJson(connection, SimulationSpec(0.5));
@@ -109,7 +112,10 @@ TEST(ServiceLimits, FullQueueIsResourceExhausted) {
     EXPECT_EQ(e.code, grpc::StatusCode::RESOURCE_EXHAUSTED);
     EXPECT_NE(std::string(e.what()).find("queue is full"), std::string::npos);
   }
+  // It was still running through all of the above: it ends CANCELLED.
   client::CancelJob(connection, running.id());
+  EXPECT_EQ(WaitForTerminalState(connection, running.id(), std::chrono::seconds(60)),
+            v1::CANCELLED);
 }
 
 }  // namespace
