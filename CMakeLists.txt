@@ -33,6 +33,8 @@ find_package(CLI11 REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC REQUIRED)
 find_package(pagmo REQUIRED)
+# The process-wide evaluation pool (src/optimise/parallel_for.h).
+find_package(TBB REQUIRED)
 if(RAILSTAB_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

@@ -32,7 +32,7 @@ add_library(railstab_lib STATIC ${RAILSTAB_LIB_SOURCES})
 target_include_directories(railstab_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(railstab_lib
   PUBLIC Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
-         spdlog::spdlog fmt::fmt Threads::Threads Pagmo::pagmo lapacke
+         spdlog::spdlog fmt::fmt Threads::Threads Pagmo::pagmo TBB::tbb lapacke
   PRIVATE railstab_presets)
 
 # The job machinery: runner, store, events, the JobKind interface. Knows the

@@ -60,7 +60,9 @@ struct OptimisationConfig {
   std::optional<std::array<double, 2>> reference_point;
   double reference_factor = 2;
 
-  // Worker threads for evaluation; 0 = all cores. Never changes a result.
+  // Evaluation: 1 = on the calling thread alone; 0 or more = on the
+  // process-wide pool shared by all jobs (parallel_for.h), all cores. Never
+  // changes a result.
   int threads = 0;
 
   // Throws InvalidArgument naming the field under `prefix` ("optimisation"),
