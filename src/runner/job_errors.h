@@ -22,10 +22,20 @@ class FailedPrecondition : public std::runtime_error {
   explicit FailedPrecondition(const std::string& message) : std::runtime_error(message) {}
 };
 
-// The server is shutting down and takes no new work.
+// The server is shutting down and takes no new work, or its job store
+// cannot be used right now.
 class Unavailable : public std::runtime_error {
  public:
   explicit Unavailable(const std::string& message) : std::runtime_error(message) {}
+};
+
+// The job store failed (SQLite error such as SQLITE_BUSY or a full disk, or
+// a row that does not parse). A request that meets one ends UNAVAILABLE; a
+// job that meets one ends FAILED with the message when that can still be
+// recorded.
+class StoreError : public Unavailable {
+ public:
+  explicit StoreError(const std::string& message) : Unavailable(message) {}
 };
 
 enum class ErrorCode {

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/errors.h"
+#include "runner/job_errors.h"
 #include "runner/sqlite_db.h"
 
 namespace railstab::jobs {
@@ -36,14 +37,14 @@ CREATE TABLE IF NOT EXISTS checkpoints (
 
 std::string Serialize(const google::protobuf::Message& message) {
   std::string bytes;
-  if (!message.SerializeToString(&bytes)) throw std::runtime_error("cannot serialise record");
+  if (!message.SerializeToString(&bytes)) throw StoreError("cannot serialise a job record");
   return bytes;
 }
 
 template <class Message>
 Message Parse(const std::string& bytes) {
   Message message;
-  if (!message.ParseFromString(bytes)) throw std::runtime_error("corrupt record in job store");
+  if (!message.ParseFromString(bytes)) throw StoreError("corrupt record in job store");
   return message;
 }
 
@@ -77,10 +78,15 @@ std::filesystem::path JobStore::JobFolder(std::string_view id) const {
 }
 
 void JobStore::CreateJob(const v1::Job& job, const v1::JobSpec& spec, const v1::JobEvent& event) {
-  std::filesystem::create_directories(JobFolder(job.id()));
+  std::error_code error;
+  std::filesystem::create_directories(JobFolder(job.id()), error);
+  if (error) throw StoreError("cannot create the job folder: " + error.message());
   v1::Job record = job;
   record.clear_spec();
   std::lock_guard lock(write_mutex_);
+  if (write_fault_ && write_fault_(job.id())) {
+    throw StoreError("sqlite: injected write fault for job " + job.id());
+  }
   SqliteTransaction tx(*write_db_);
   SqliteStatement(write_db_->handle(),
                   "INSERT INTO jobs (id, kind, state, record, spec) VALUES (?, ?, ?, ?, ?)")
@@ -96,31 +102,49 @@ void JobStore::CreateJob(const v1::Job& job, const v1::JobSpec& spec, const v1::
 
 void JobStore::UpdateJob(const v1::Job& job, const std::vector<v1::JobEvent>& events,
                          const StoredCheckpoint* checkpoint) {
-  v1::Job record = job;
-  record.clear_spec();
+  JobWrite write{job, events, std::nullopt};
+  if (checkpoint) write.checkpoint = *checkpoint;
+  WriteBatch({write});
+}
+
+void JobStore::WriteBatch(const std::vector<JobWrite>& writes) {
+  if (writes.empty()) return;
   std::lock_guard lock(write_mutex_);
   SqliteTransaction tx(*write_db_);
-  SqliteStatement(write_db_->handle(), "UPDATE jobs SET state = ?, record = ? WHERE id = ?")
-      .Bind(1, static_cast<std::int64_t>(job.state()))
-      .BindBlob(2, Serialize(record))
-      .Bind(3, job.id())
-      .Run();
-  for (const v1::JobEvent& event : events) InsertEvent(*write_db_, event);
-  if (checkpoint) {
-    SqliteStatement(write_db_->handle(),
-                    "INSERT OR REPLACE INTO checkpoints (job_id, step, data) VALUES (?, ?, ?)")
-        .Bind(1, job.id())
-        .Bind(2, checkpoint->step)
-        .BindBlob(3, checkpoint->data)
+  for (const JobWrite& write : writes) {
+    const v1::Job& job = write.record;
+    if (write_fault_ && write_fault_(job.id())) {
+      throw StoreError("sqlite: injected write fault for job " + job.id());
+    }
+    v1::Job record = job;
+    record.clear_spec();
+    SqliteStatement(write_db_->handle(), "UPDATE jobs SET state = ?, record = ? WHERE id = ?")
+        .Bind(1, static_cast<std::int64_t>(job.state()))
+        .BindBlob(2, Serialize(record))
+        .Bind(3, job.id())
         .Run();
-  }
-  const v1::JobState state = job.state();
-  if (state == v1::SUCCEEDED || state == v1::FAILED || state == v1::CANCELLED) {
-    SqliteStatement(write_db_->handle(), "DELETE FROM checkpoints WHERE job_id = ?")
-        .Bind(1, job.id())
-        .Run();
+    for (const v1::JobEvent& event : write.events) InsertEvent(*write_db_, event);
+    if (write.checkpoint) {
+      SqliteStatement(write_db_->handle(),
+                      "INSERT OR REPLACE INTO checkpoints (job_id, step, data) VALUES (?, ?, ?)")
+          .Bind(1, job.id())
+          .Bind(2, write.checkpoint->step)
+          .BindBlob(3, write.checkpoint->data)
+          .Run();
+    }
+    const v1::JobState state = job.state();
+    if (state == v1::SUCCEEDED || state == v1::FAILED || state == v1::CANCELLED) {
+      SqliteStatement(write_db_->handle(), "DELETE FROM checkpoints WHERE job_id = ?")
+          .Bind(1, job.id())
+          .Run();
+    }
   }
   tx.Commit();
+}
+
+void JobStore::SetWriteFaultForTesting(std::function<bool(std::string_view job_id)> fault) {
+  std::lock_guard lock(write_mutex_);
+  write_fault_ = std::move(fault);
 }
 
 std::optional<StoredCheckpoint> JobStore::GetCheckpoint(std::string_view id) const {

@@ -12,11 +12,18 @@
 // but INTERRUPTED).
 //
 // Thread-safe: one connection for writes and one for reads (WAL lets readers
-// run beside the writer), each behind its own mutex.
+// run beside the writer), each behind its own mutex. Running jobs do not
+// call it for their events: those go through EventHub, whose one writer
+// thread stores them in batches with WriteBatch().
+//
+// Errors: every SQLite failure and every row that does not parse is thrown
+// as StoreError (runner/job_errors.h); a failed write leaves nothing of its
+// transaction behind.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -35,6 +42,14 @@ class SqliteDb;
 struct StoredCheckpoint {
   std::int64_t step = 0;
   std::string data;
+};
+
+// One job's share of a batch: its newest record, the events since the last
+// write (in sequence order) and, when given, its new checkpoint.
+struct JobWrite {
+  v1::Job record;
+  std::vector<v1::JobEvent> events;
+  std::optional<StoredCheckpoint> checkpoint;
 };
 
 struct ListQuery {
@@ -66,7 +81,13 @@ class JobStore {
   // with the job's new checkpoint when given.
   void UpdateJob(const v1::Job& job, const std::vector<v1::JobEvent>& events,
                  const StoredCheckpoint* checkpoint = nullptr);
+  // Several jobs' updates in one transaction: all are stored or none.
+  void WriteBatch(const std::vector<JobWrite>& writes);
   std::optional<StoredCheckpoint> GetCheckpoint(std::string_view id) const;
+
+  // Tests only: while `fault` returns true for a job id, a write that
+  // touches that job fails with StoreError (rolled back, as a real error).
+  void SetWriteFaultForTesting(std::function<bool(std::string_view job_id)> fault);
 
   std::optional<v1::Job> GetJob(std::string_view id, bool include_spec = false) const;
   std::optional<v1::JobSpec> GetSpec(std::string_view id) const;
@@ -82,6 +103,7 @@ class JobStore {
   std::filesystem::path data_dir_;
   mutable std::mutex write_mutex_;
   std::unique_ptr<SqliteDb> write_db_;
+  std::function<bool(std::string_view)> write_fault_;  // under write_mutex_
   mutable std::mutex read_mutex_;
   std::unique_ptr<SqliteDb> read_db_;
 };

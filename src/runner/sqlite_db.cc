@@ -1,14 +1,14 @@
 #include "runner/sqlite_db.h"
 
-#include <stdexcept>
-
 #include <sqlite3.h>
+
+#include "runner/job_errors.h"
 
 namespace railstab::jobs {
 namespace {
 
 [[noreturn]] void Fail(sqlite3* db, std::string_view what) {
-  throw std::runtime_error(std::string("sqlite: ") + std::string(what) + ": " +
+  throw StoreError(std::string("sqlite: ") + std::string(what) + ": " +
                            (db ? sqlite3_errmsg(db) : "no database"));
 }
 
@@ -78,7 +78,7 @@ SqliteDb::SqliteDb(const std::filesystem::path& file) {
                       nullptr) != SQLITE_OK) {
     std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
-    throw std::runtime_error("sqlite: cannot open " + file.string() + ": " + message);
+    throw StoreError("sqlite: cannot open " + file.string() + ": " + message);
   }
   sqlite3_busy_timeout(db_, 5000);
   Exec("PRAGMA journal_mode=WAL");
@@ -93,7 +93,7 @@ void SqliteDb::Exec(std::string_view sql) {
   if (sqlite3_exec(db_, std::string(sql).c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
     std::string message = error ? error : "unknown";
     sqlite3_free(error);
-    throw std::runtime_error("sqlite: " + std::string(sql) + ": " + message);
+    throw StoreError("sqlite: " + std::string(sql) + ": " + message);
   }
 }
 

@@ -1,6 +1,7 @@
 // A thin RAII layer over one SQLite connection: open in WAL mode, run
-// statements with bound parameters, transactions. Not thread-safe by itself;
-// JobStore serialises access with its own mutexes.
+// statements with bound parameters, transactions. Every SQLite error is
+// thrown as StoreError (runner/job_errors.h); destructors never throw. Not
+// thread-safe by itself; JobStore serialises access with its own mutexes.
 #pragma once
 
 #include <cstdint>

@@ -2,11 +2,17 @@
 // filters and pages, events come back in order from any sequence.
 #include "runner/job_store.h"
 
+#include <atomic>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
+#include "runner/job_errors.h"
+#include "runner/sqlite_db.h"
+#include "runner/store_writer.h"
 
 namespace railstab::jobs {
 namespace {
@@ -108,6 +114,70 @@ TEST(JobStore, ListFiltersAndPages) {
   ListQuery bad;
   bad.page_token = "garbage";
   EXPECT_THROW(store.ListJobs(bad), InvalidArgument);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(JobStore, CorruptRowIsAStoreError) {
+  const auto dir = FreshDir("corrupt");
+  JobStore store(dir);
+  store.CreateJob(Record("a", "k", v1::QUEUED, 1), {}, StateEvent("a", 1, v1::QUEUED));
+  {
+    SqliteDb db(dir / "railstab.db");
+    db.Exec("UPDATE jobs SET record = x'ffffffff' WHERE id = 'a'");
+    db.Exec("UPDATE events SET event = x'ffffffff' WHERE job_id = 'a'");
+  }
+  EXPECT_THROW(store.GetJob("a"), StoreError);
+  EXPECT_THROW(store.ReadEvents("a", 1, 10), StoreError);
+  EXPECT_THROW(store.GetJob("a"), Unavailable);  // what a request answers
+  std::filesystem::remove_all(dir);
+}
+
+// One job whose writes fail does not fail the others in its batch; its
+// events stay queued and are stored once the store takes them.
+TEST(JobStore, WriterIsolatesAFailingJobAndRetriesIt) {
+  const auto dir = FreshDir("writer");
+  JobStore store(dir);
+  for (const char* id : {"good", "bad"}) {
+    store.CreateJob(Record(id, "k", v1::QUEUED, 1), {}, StateEvent(id, 1, v1::QUEUED));
+  }
+  std::atomic<bool> faulty{true};
+  store.SetWriteFaultForTesting([&](std::string_view id) { return faulty && id == "bad"; });
+  std::mutex mutex;
+  std::vector<std::string> errors;
+  StoreWriter writer(
+      store, {},
+      [&](const std::string& id, const std::string&) {
+        std::lock_guard lock(mutex);
+        errors.push_back(id);
+      });
+  writer.Append(Record("bad", "k", v1::RUNNING, 2), {StateEvent("bad", 2, v1::RUNNING)}, nullptr,
+                false);
+  const auto good = writer.Append(Record("good", "k", v1::RUNNING, 2),
+                                  {StateEvent("good", 2, v1::RUNNING)}, nullptr, false);
+  const auto bad = writer.Append(Record("bad", "k", v1::RUNNING, 3),
+                                 {StateEvent("bad", 3, v1::RUNNING)}, nullptr, true);
+  writer.Wait("good", good);
+  EXPECT_THROW(writer.Wait("bad", bad), StoreError);
+  EXPECT_EQ(store.GetJob("good")->state(), v1::RUNNING);
+  EXPECT_EQ(store.ReadEvents("bad", 1, 10).size(), 1u);
+  // The handler runs on the writer thread just after; wait for it.
+  for (int i = 0; i < 10'000; ++i) {
+    {
+      std::lock_guard lock(mutex);
+      if (!errors.empty()) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  {
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(errors, std::vector<std::string>{"bad"});
+  }
+  faulty = false;
+  const auto last = writer.Append(Record("bad", "k", v1::SUCCEEDED, 4),
+                                  {StateEvent("bad", 4, v1::SUCCEEDED)}, nullptr, true);
+  writer.Wait("bad", last);
+  EXPECT_EQ(store.ReadEvents("bad", 1, 10).size(), 4u);
+  EXPECT_EQ(store.GetJob("bad")->last_sequence(), 4u);
   std::filesystem::remove_all(dir);
 }
 
