@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "runner/job_errors.h"
+
 namespace railstab::server {
 
 WatchReactor::WatchReactor(const jobs::JobStore& store, jobs::EventHub& hub,
@@ -25,6 +27,11 @@ void WatchReactor::PumpLocked() {
   jobs::EventFeed::Result next;
   try {
     next = feed_->Next();
+  } catch (const jobs::StoreError& e) {
+    spdlog::error("watch: {}", e.what());
+    finishing_ = true;
+    Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, e.what()));
+    return;
   } catch (const std::exception& e) {
     spdlog::error("watch: {}", e.what());
     finishing_ = true;

@@ -28,6 +28,8 @@ class FailedWriteReactor final : public grpc::ServerWriteReactor<Response> {
 };
 
 // WatchJob: the job's events from a sequence number, history then live.
+// The feed's wake runs on the event hub's notifier thread (never a job's);
+// a store error ends the stream UNAVAILABLE (the client reconnects).
 class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
  public:
   WatchReactor(const jobs::JobStore& store, jobs::EventHub& hub, const std::string& job_id,

@@ -13,9 +13,18 @@ google::protobuf::Timestamp Now() {
   return t;
 }
 
-ActiveJob::ActiveJob(JobStore& store, EventHub& hub, v1::Job record, v1::JobSpec spec)
-    : store_(store), hub_(hub), id_(record.id()), spec_(std::move(spec)),
-      record_(std::move(record)) {}
+ActiveJob::ActiveJob(JobStore& /*store*/, EventHub& hub, v1::Job record, v1::JobSpec spec)
+    : hub_(hub), id_(record.id()), spec_(std::move(spec)), record_(std::move(record)) {
+  hub_.SetErrorHandler(id_, this, [this](const std::string& message) {
+    {
+      std::lock_guard lock(error_mutex_);
+      if (store_error_.empty()) store_error_ = message;
+    }
+    cancel = true;
+  });
+}
+
+ActiveJob::~ActiveJob() { hub_.ClearErrorHandler(id_, this); }
 
 std::shared_ptr<ActiveJob> ActiveJob::Create(JobStore& store, EventHub& hub, v1::Job record,
                                              v1::JobSpec spec) {
@@ -27,29 +36,33 @@ std::shared_ptr<ActiveJob> ActiveJob::Create(JobStore& store, EventHub& hub, v1:
   *event.mutable_time() = record.created_at();
   event.mutable_state_change()->set_state(v1::QUEUED);
   store.CreateJob(record, spec, event);
-  auto job = std::make_shared<ActiveJob>(store, hub, std::move(record), std::move(spec));
-  hub.Publish(event);
-  return job;
+  return std::make_shared<ActiveJob>(store, hub, std::move(record), std::move(spec));
 }
 
 v1::Job ActiveJob::Commit(const std::function<void(v1::Job&)>& change,
-                          std::vector<v1::JobEvent> events,
-                          const StoredCheckpoint* checkpoint) {
-  std::lock_guard lock(mutex_);
-  v1::Job next = record_;
-  if (change) change(next);
-  const auto now = Now();
-  std::uint64_t sequence = next.last_sequence();
-  for (v1::JobEvent& event : events) {
-    event.set_job_id(id_);
-    event.set_sequence(++sequence);
-    *event.mutable_time() = now;
+                          std::vector<v1::JobEvent> events, const StoredCheckpoint* checkpoint,
+                          bool durable) {
+  durable = durable || checkpoint != nullptr;
+  std::uint64_t ticket = 0;
+  v1::Job result;
+  {
+    std::lock_guard lock(mutex_);
+    v1::Job next = record_;
+    if (change) change(next);
+    const auto now = Now();
+    std::uint64_t sequence = next.last_sequence();
+    for (v1::JobEvent& event : events) {
+      event.set_job_id(id_);
+      event.set_sequence(++sequence);
+      *event.mutable_time() = now;
+    }
+    next.set_last_sequence(sequence);
+    record_ = std::move(next);
+    ticket = hub_.Publish(record_, std::move(events), checkpoint, durable);
+    result = record_;
   }
-  next.set_last_sequence(sequence);
-  store_.UpdateJob(next, events, checkpoint);
-  record_ = std::move(next);
-  for (const v1::JobEvent& event : events) hub_.Publish(event);
-  return record_;
+  if (durable) hub_.WaitStored(id_, ticket);
+  return result;
 }
 
 v1::Job ActiveJob::ChangeState(v1::JobState state, const std::string& message,
@@ -63,12 +76,17 @@ v1::Job ActiveJob::ChangeState(v1::JobState state, const std::string& message,
         job.set_message(message);
         if (change) change(job);
       },
-      {std::move(event)});
+      {std::move(event)}, nullptr, /*durable=*/true);
 }
 
 v1::Job ActiveJob::record() const {
   std::lock_guard lock(mutex_);
   return record_;
+}
+
+std::string ActiveJob::store_error() const {
+  std::lock_guard lock(error_mutex_);
+  return store_error_;
 }
 
 }  // namespace railstab::jobs

@@ -2,6 +2,10 @@
 
 #include <utility>
 
+#include <fmt/format.h>
+
+#include "runner/job_errors.h"
+
 namespace railstab::jobs {
 
 EventFeed::EventFeed(const JobStore& store, EventHub& hub, std::string job_id,
@@ -19,15 +23,14 @@ void EventFeed::Stop() {
   hub_.Unsubscribe(job_id_, this);
   std::lock_guard lock(mutex_);
   wake_ = nullptr;
-  live_.clear();
   history_.clear();
 }
 
-bool EventFeed::TakeFrom(std::deque<v1::JobEvent>& queue, v1::JobEvent* out) {
-  while (!queue.empty() && queue.front().sequence() < next_) queue.pop_front();
-  if (queue.empty() || queue.front().sequence() != next_) return false;
-  *out = std::move(queue.front());
-  queue.pop_front();
+bool EventFeed::TakeLocked(v1::JobEvent* out) {
+  while (!history_.empty() && history_.front().sequence() < next_) history_.pop_front();
+  if (history_.empty() || history_.front().sequence() != next_) return false;
+  *out = std::move(history_.front());
+  history_.pop_front();
   return true;
 }
 
@@ -39,43 +42,50 @@ EventFeed::Result EventFeed::Deliver(v1::JobEvent event) {
 
 EventFeed::Result EventFeed::Next() {
   v1::JobEvent event;
-  {
-    std::lock_guard lock(mutex_);
-    if (ended_) return {Status::kEnd, {}};
-    if (TakeFrom(history_, &event) || TakeFrom(live_, &event)) return Deliver(std::move(event));
-  }
-  // Nothing buffered at next_: the store has every stored event. Read it
-  // without the lock, so the publisher is never held up by this read.
-  std::uint64_t from;
-  {
-    std::lock_guard lock(mutex_);
-    from = next_;
-  }
-  auto batch = store_.ReadEvents(job_id_, from, options_.batch_size);
-  std::optional<v1::Job> job;
-  if (batch.empty()) job = store_.GetJob(job_id_);
+  for (;;) {
+    std::uint64_t from;
+    {
+      std::lock_guard lock(mutex_);
+      if (ended_) return {Status::kEnd, {}};
+      if (TakeLocked(&event)) return Deliver(std::move(event));
+      notified_ = false;
+      from = next_;
+    }
+    // Read without the feed's lock. The ring first: it has every stored
+    // event from its first on; what is older is in the store.
+    bool covered = false;
+    bool finished = false;
+    auto batch = hub_.Recent(job_id_, from, options_.batch_size, &covered, &finished);
+    bool end = covered && finished && batch.empty();
+    if (!covered) {
+      batch = store_.ReadEvents(job_id_, from, options_.batch_size);
+      if (batch.empty()) {
+        const auto job = store_.GetJob(job_id_);
+        end = job && v1::IsTerminal(job->state()) && job->last_sequence() < from;
+      }
+    }
 
-  std::lock_guard lock(mutex_);
-  if (!batch.empty()) {
-    history_.assign(std::make_move_iterator(batch.begin()), std::make_move_iterator(batch.end()));
-    if (TakeFrom(history_, &event)) return Deliver(std::move(event));
+    std::lock_guard lock(mutex_);
+    if (!batch.empty()) {
+      history_.assign(std::make_move_iterator(batch.begin()), std::make_move_iterator(batch.end()));
+      if (TakeLocked(&event)) return Deliver(std::move(event));
+      throw StoreError(fmt::format("job {}: no event {} in the log", job_id_, next_));
+    }
+    if (end) {
+      ended_ = true;
+      return {Status::kEnd, {}};
+    }
+    if (notified_) continue;  // stored while we read: look again
+    waiting_ = true;
+    return {Status::kWait, {}};
   }
-  if (TakeFrom(live_, &event)) return Deliver(std::move(event));
-  if (job && v1::IsTerminal(job->state()) && job->last_sequence() < next_) {
-    ended_ = true;
-    return {Status::kEnd, {}};
-  }
-  waiting_ = true;
-  return {Status::kWait, {}};
 }
 
-void EventFeed::OnEvent(const v1::JobEvent& event) {
+void EventFeed::OnStored() {
   std::function<void()> wake;
   {
     std::lock_guard lock(mutex_);
-    if (event.sequence() < next_) return;
-    // When full, the event is dropped here and re-read from the store later.
-    if (live_.size() < options_.live_capacity) live_.push_back(event);
+    notified_ = true;
     if (waiting_) {
       waiting_ = false;
       wake = wake_;
@@ -86,7 +96,7 @@ void EventFeed::OnEvent(const v1::JobEvent& event) {
 
 std::size_t EventFeed::buffered() const {
   std::lock_guard lock(mutex_);
-  return live_.size() + history_.size();
+  return history_.size();
 }
 
 }  // namespace railstab::jobs

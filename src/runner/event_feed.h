@@ -1,16 +1,18 @@
 // One watcher's view of a job's events: every event from `from_sequence` on,
-// in order, without gaps or duplicates: first the history from the store,
-// then live events from the hub.
+// in order, without gaps or duplicates: from the hub's ring of recent stored
+// events when it still has them, otherwise from the store. Only stored
+// events are delivered, so the ring and the store never disagree and the
+// boundary between them cannot lose or repeat an event.
 //
-// Memory is bounded: live events wait in a buffer of at most
-// `live_capacity`; when a slow consumer lets it fill, newer live events are
-// dropped and later re-read from the store (which has them all), so the
-// producer never waits and the consumer still sees every event. Reads from
-// the store come in batches of at most `batch_size`.
+// Memory: the feed itself holds at most `batch_size` events (one read); the
+// job's ring is bounded by the hub (event_hub.h). A watcher that never
+// reads costs nothing but its registration: nothing is queued for it.
 //
-// The consumer calls Next() whenever it can take an event; when Next()
-// returns kWait, `wake` is called (once, on the publishing thread, no lock
-// held) as soon as there may be more.
+// Threads: Next() is called by the consumer (one at a time). When Next()
+// returns kWait, `wake` is called once, on the hub's notifier thread (never
+// the job's thread or the store writer), with no feed or hub lock held, as
+// soon as there may be more. After Stop() returns, `wake` is not called
+// again (unless Stop() was called from inside `wake`).
 #pragma once
 
 #include <cstdint>
@@ -29,8 +31,7 @@ namespace railstab::jobs {
 class EventFeed : public EventSink, public std::enable_shared_from_this<EventFeed> {
  public:
   struct Options {
-    std::size_t live_capacity = 64;
-    std::size_t batch_size = 16;
+    std::size_t batch_size = 64;  // events per read from the ring or store
   };
   EventFeed(const JobStore& store, EventHub& hub, std::string job_id,
             std::uint64_t from_sequence, std::function<void()> wake, Options options);
@@ -38,9 +39,9 @@ class EventFeed : public EventSink, public std::enable_shared_from_this<EventFee
             std::uint64_t from_sequence, std::function<void()> wake)
       : EventFeed(store, hub, std::move(job_id), from_sequence, std::move(wake), Options()) {}
 
-  // Subscribes to live events; call once before Next().
+  // Subscribes to stored-event notices; call once before Next().
   void Start();
-  // Unsubscribes; `wake` is not called after Stop() returns.
+  // Unsubscribes; see the guarantee above.
   void Stop();
 
   enum class Status { kEvent, kWait, kEnd };
@@ -49,16 +50,18 @@ class EventFeed : public EventSink, public std::enable_shared_from_this<EventFee
     v1::JobEvent event;  // with kEvent
   };
   // kEnd once the job's terminal state change has been delivered, or when
-  // the job is finished and has no events from here on.
+  // the job is finished and has no events from here on. Throws StoreError
+  // when the store cannot be read.
   Result Next();
 
-  void OnEvent(const v1::JobEvent& event) override;
+  void OnStored() override;
 
+  // Events the feed holds (at most batch_size).
   std::size_t buffered() const;
 
  private:
-  // Pops the event with sequence next_ from `queue` (dropping older ones).
-  bool TakeFrom(std::deque<v1::JobEvent>& queue, v1::JobEvent* out);
+  // Pops the event with sequence next_ from history_ (dropping older ones).
+  bool TakeLocked(v1::JobEvent* out);
   Result Deliver(v1::JobEvent event);
 
   const JobStore& store_;
@@ -69,9 +72,9 @@ class EventFeed : public EventSink, public std::enable_shared_from_this<EventFee
   mutable std::mutex mutex_;
   std::function<void()> wake_;
   std::uint64_t next_;                // sequence of the next event to deliver
-  std::deque<v1::JobEvent> history_;  // from the store; consumer only
-  std::deque<v1::JobEvent> live_;     // from the hub; bounded
-  bool waiting_ = false;
+  std::deque<v1::JobEvent> history_;  // the last read, from ring or store
+  bool waiting_ = false;   // Next() returned kWait; wake at the next notice
+  bool notified_ = false;  // a notice came since Next() began reading
   bool ended_ = false;
 };
 

@@ -50,22 +50,28 @@ JobRunner::~JobRunner() { Drain(std::chrono::milliseconds(0)); }
 std::pair<std::size_t, std::size_t> JobRunner::Recover() {
   std::size_t interrupted = 0;
   std::vector<std::shared_ptr<ActiveJob>> resumed;
+  // A job the store cannot read or update is left as it is (and logged);
+  // the others are recovered.
   for (const std::string& id : store_.JobIdsInState(v1::RUNNING)) {
-    auto record = store_.GetJob(id);
-    if (!record) continue;
-    auto checkpoint = store_.GetCheckpoint(id);
-    auto spec = checkpoint ? store_.GetSpec(id) : std::nullopt;
-    if (checkpoint && spec) {
-      auto job = std::make_shared<ActiveJob>(store_, hub_, *record, *spec);
-      job->ChangeState(v1::QUEUED,
-                       ResumeMessage("the server stopped while the job ran", checkpoint->step));
-      resumed.push_back(std::move(job));
-      continue;
+    try {
+      auto record = store_.GetJob(id);
+      if (!record) continue;
+      auto checkpoint = store_.GetCheckpoint(id);
+      auto spec = checkpoint ? store_.GetSpec(id) : std::nullopt;
+      if (checkpoint && spec) {
+        auto job = std::make_shared<ActiveJob>(store_, hub_, *record, *spec);
+        job->ChangeState(v1::QUEUED,
+                         ResumeMessage("the server stopped while the job ran", checkpoint->step));
+        resumed.push_back(std::move(job));
+        continue;
+      }
+      ActiveJob job(store_, hub_, *record, v1::JobSpec());
+      job.ChangeState(v1::INTERRUPTED, "the server stopped while the job ran; resubmit it",
+                      [](v1::Job& r) { *r.mutable_finished_at() = Now(); });
+      ++interrupted;
+    } catch (const std::exception& e) {
+      spdlog::error("job {}: cannot recover it: {}", id, e.what());
     }
-    ActiveJob job(store_, hub_, *record, v1::JobSpec());
-    job.ChangeState(v1::INTERRUPTED, "the server stopped while the job ran; resubmit it",
-                    [](v1::Job& r) { *r.mutable_finished_at() = Now(); });
-    ++interrupted;
   }
   std::size_t requeued = 0;
   std::lock_guard lock(mutex_);
@@ -76,13 +82,17 @@ std::pair<std::size_t, std::size_t> JobRunner::Recover() {
   }
   for (const std::string& id : store_.JobIdsInState(v1::QUEUED)) {
     if (queued_.count(id)) continue;
-    auto record = store_.GetJob(id);
-    auto spec = store_.GetSpec(id);
-    if (!record || !spec) continue;
-    auto job = std::make_shared<ActiveJob>(store_, hub_, *record, *spec);
-    queue_.push_back(job);
-    queued_[id] = job;
-    ++requeued;
+    try {
+      auto record = store_.GetJob(id);
+      auto spec = store_.GetSpec(id);
+      if (!record || !spec) continue;
+      auto job = std::make_shared<ActiveJob>(store_, hub_, *record, *spec);
+      queue_.push_back(job);
+      queued_[id] = job;
+      ++requeued;
+    } catch (const std::exception& e) {
+      spdlog::error("job {}: cannot queue it again: {}", id, e.what());
+    }
   }
   return {interrupted, requeued};
 }
@@ -155,12 +165,35 @@ void JobRunner::WorkerLoop() {
       queued_.erase(job->id());
       running_[job->id()] = job;
     }
-    RunJob(job);
+    // Nothing escapes a worker: a job that cannot even be recorded is
+    // logged, and the worker takes the next.
+    try {
+      RunJob(job);
+    } catch (const std::exception& e) {
+      RecordFailure(job, e.what());
+    } catch (...) {
+      RecordFailure(job, "unknown error");
+    }
     {
       std::lock_guard lock(mutex_);
       running_.erase(job->id());
     }
     job_finished_.notify_all();
+  }
+}
+
+void JobRunner::RecordFailure(const std::shared_ptr<ActiveJob>& job, const std::string& message) {
+  try {
+    job->ChangeState(v1::FAILED, message, [](v1::Job& r) {
+      r.set_eta_s(0);
+      *r.mutable_finished_at() = Now();
+    });
+    spdlog::warn("job {} FAILED: {}", job->id(), message);
+  } catch (const std::exception& e) {
+    const std::size_t lost = hub_.DiscardPending(job->id());
+    spdlog::error("job {} failed ({}) and that cannot be stored: {}; {} event(s) not stored; "
+                  "the store keeps its last stored state",
+                  job->id(), message, e.what(), lost);
   }
 }
 
@@ -202,6 +235,12 @@ void JobRunner::RunJob(const std::shared_ptr<ActiveJob>& job) {
       message = error.message;
     }
   }
+  // A store failure stops the job (through its cancel flag) and is the
+  // reason it ends.
+  if (const std::string store_error = job->store_error(); !store_error.empty()) {
+    final_state = v1::FAILED;
+    message = "the job store failed: " + store_error;
+  }
   const bool keep_summary =
       runner_context.summary() && (final_state == v1::SUCCEEDED || final_state == v1::CANCELLED);
   std::vector<v1::JobEvent> events;
@@ -209,7 +248,12 @@ void JobRunner::RunJob(const std::shared_ptr<ActiveJob>& job) {
   v1::JobEvent& state_event = events.emplace_back();
   state_event.mutable_state_change()->set_state(final_state);
   state_event.mutable_state_change()->set_message(message);
-  const auto files = ListResultFiles(runner_context.folder());
+  std::vector<v1::ResultFile> files;
+  try {
+    files = ListResultFiles(runner_context.folder());
+  } catch (const std::exception& e) {
+    spdlog::warn("job {}: cannot list its result files: {}", job->id(), e.what());
+  }
   job->Commit(
       [&](v1::Job& r) {
         r.set_state(final_state);
@@ -220,7 +264,7 @@ void JobRunner::RunJob(const std::shared_ptr<ActiveJob>& job) {
         if (final_state != v1::QUEUED) *r.mutable_finished_at() = Now();
         r.mutable_result_files()->Assign(files.begin(), files.end());
       },
-      std::move(events));
+      std::move(events), nullptr, /*durable=*/true);
   spdlog::log(final_state == v1::FAILED ? spdlog::level::warn : spdlog::level::info,
               "job {} {}{}{}", job->id(), v1::JobState_Name(final_state),
               message.empty() ? "" : ": ", message);

@@ -3,6 +3,13 @@
 // Knows no transport; the server calls it from its RPC handlers, none of
 // which waits for a job.
 //
+// Threads: Submit/Cancel from any thread; each job runs on one worker; its
+// events go to the store on the hub's writer thread (event_hub.h). No
+// exception leaves a worker: a store error fails the job (FAILED with the
+// message when that can be recorded, logged otherwise) and the worker takes
+// the next job. Submit and Cancel throw StoreError (UNAVAILABLE) when the
+// store cannot record them.
+//
 // Lifecycle: Recover() (jobs left RUNNING by a crash become INTERRUPTED,
 // or QUEUED again when they have a checkpoint; jobs left QUEUED are queued
 // again), Start(), then Submit/Cancel from any
@@ -67,6 +74,9 @@ class JobRunner {
  private:
   void WorkerLoop();
   void RunJob(const std::shared_ptr<ActiveJob>& job);
+  // Records the job FAILED; logs (and drops its unstored events) when even
+  // that cannot be stored. Never throws.
+  void RecordFailure(const std::shared_ptr<ActiveJob>& job, const std::string& message);
   std::string NewJobId();
 
   JobStore& store_;
