@@ -86,7 +86,8 @@ for spec in long_sim long_opt; do
   for _ in $(seq 5); do
     id=$("$cli" submit "$work/$spec.json" --server "$addr")
     for _ in $(seq 600); do
-      "$cli" status "$id" --json --server "$addr" | grep -q '"progress":0\.[1-9]' && break
+      # Running with at least 10 % done (`list` prints "ID  STATE  KIND  NN%  NAME").
+      "$cli" list --server "$addr" | grep "^$id  RUNNING" | grep -qE ' +([1-9][0-9]|100)%' && break
       sleep 0.05
     done
     t0=$(now)

@@ -60,7 +60,7 @@ struct OptimisationConfig {
   std::optional<std::array<double, 2>> reference_point;
   double reference_factor = 2;
 
-  // Evaluation: 1 = on the calling thread alone; 0 or more = on the
+  // Evaluation: 1 = on the calling thread alone; 0 or more than 1 = on the
   // process-wide pool shared by all jobs (parallel_for.h), all cores. Never
   // changes a result.
   int threads = 0;

@@ -4,6 +4,8 @@
 // client, with a status and a message that names the field, its value and the
 // bound; the server stays SERVING and the next job runs. A spec within the
 // bounds whose closed loop diverges still ends, and the next job runs.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "harness.h"
@@ -117,9 +119,9 @@ TEST(ServiceLoopBounds, OutOfBoundGainsAndDelaysAreRejectedAndTheServerKeepsWork
 }
 
 // The paper case with kp = 1e8 (the bound itself) and 30 ms delay for 8 s:
-// valid, but the closed loop diverges. The run ends on its own: the
-// simulation completes (the state grows without bound, the figures are not
-// finite numbers of interest) and the eigenvalue check reports it unstable.
+// valid, but the closed loop diverges. The run ends on its own and
+// SUCCEEDS: the state overflows (y_f reaches infinity, so y_s and phi_s are
+// NaN) and the eigenvalue check reports the loop unstable.
 TEST(ServiceLoopBounds, DivergingClosedLoopWithinTheBoundsEndsAndTheNextJobRuns) {
   ServerProcess server(MakeTempDir("diverging"), {"--workers", "1"});
   auto connection = server.Connect();
@@ -135,6 +137,9 @@ TEST(ServiceLoopBounds, DivergingClosedLoopWithinTheBoundsEndsAndTheNextJobRuns)
   ASSERT_TRUE(done.summary().has_linear_simulation());
   EXPECT_FALSE(done.summary().linear_simulation().stable());
   EXPECT_FALSE(done.summary().linear_simulation().stability().stable());
+  EXPECT_GT(done.summary().linear_simulation().stability().spectral_radius(), 1);
+  EXPECT_TRUE(std::isnan(done.summary().linear_simulation().y_s()));
+  EXPECT_TRUE(std::isnan(done.summary().linear_simulation().phi_s()));
   bool warned = false;
   for (const auto& e : events) {
     warned |= e.has_log() && e.log().text().find("UNSTABLE") != std::string::npos;
