@@ -54,6 +54,16 @@ void BM_StabilityCheck(benchmark::State& state) {
 }
 BENCHMARK(BM_StabilityCheck)->Unit(benchmark::kMicrosecond);
 
+// The exact stability check as the delay grows: arg = whole samples of delay
+// at 1 kHz; each adds two closed-loop states (250 is the server's bound).
+void BM_StabilityCheckDelay(benchmark::State& state) {
+  LinearSimulationConfig c = PaperCase(1, ActuatorModel::kIdeal);
+  c.controller->delay = 0.001 * static_cast<double>(state.range(0));
+  const LinearSimulationCase sim(c);
+  for (auto _ : state) benchmark::DoNotOptimize(sim.Stability(sim.config().controller));
+}
+BENCHMARK(BM_StabilityCheckDelay)->Arg(30)->Arg(100)->Arg(250)->Unit(benchmark::kMillisecond);
+
 void BM_FullRunWithSeries(benchmark::State& state) {
   const LinearSimulationCase sim(PaperCase(8, ActuatorModel::kIdeal));
   for (auto _ : state) benchmark::DoNotOptimize(sim.Run(true));

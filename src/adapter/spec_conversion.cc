@@ -113,15 +113,40 @@ ControllerConfig ConvertController(std::string_view prefix, const v1::Controller
   return config;
 }
 
-ActuatorConfig ConvertActuator(std::string_view /*prefix*/, const v1::Actuator& a) {
+ActuatorConfig ConvertActuator(std::string_view prefix, const v1::Actuator& a) {
   ActuatorConfig config;
   if (a.has_model()) {
     config.model = a.model() == v1::INERTIAL ? ActuatorModel::kInertial : ActuatorModel::kIdeal;
   }
+  if (a.has_inner_loop()) {
+    switch (a.inner_loop()) {
+      case v1::INTEGRAL: config.inner_loop = InnerLoop::kIntegral; break;
+      case v1::PHASE_LAG: config.inner_loop = InnerLoop::kPhaseLag; break;
+      default: config.inner_loop = InnerLoop::kDirect; break;
+    }
+  }
+  // A gain of another inner loop than the one chosen is a mistake to say,
+  // not a value to ignore.
+  const std::string loop = v1::InnerLoop_Name(a.has_inner_loop() ? a.inner_loop() : v1::DIRECT);
+  auto unused = [&](bool set, std::string_view field, bool used) {
+    if (set && !used) {
+      throw InvalidArgument(fmt::format("{} is not used when {} is {}", Field(prefix, field),
+                                        Field(prefix, "inner_loop"), loop));
+    }
+  };
+  unused(a.has_force_feedback_gain(), "force_feedback_gain",
+         config.inner_loop == InnerLoop::kDirect);
+  unused(a.has_integral_gain(), "integral_gain", config.inner_loop == InnerLoop::kIntegral);
+  unused(a.has_phase_lag_gain(), "phase_lag_gain", config.inner_loop == InnerLoop::kPhaseLag);
+  unused(a.has_phase_lag_omega1(), "phase_lag_omega1",
+         config.inner_loop == InnerLoop::kPhaseLag);
   RAILSTAB_TAKE(a, config, moving_mass);
   RAILSTAB_TAKE(a, config, natural_frequency_hz);
   RAILSTAB_TAKE(a, config, damping_ratio);
   RAILSTAB_TAKE(a, config, force_feedback_gain);
+  RAILSTAB_TAKE(a, config, integral_gain);
+  RAILSTAB_TAKE(a, config, phase_lag_gain);
+  RAILSTAB_TAKE(a, config, phase_lag_omega1);
   RAILSTAB_TAKE(a, config, stroke_limit);
   RAILSTAB_TAKE(a, config, coil_force_limit);
   return config;

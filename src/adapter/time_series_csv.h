@@ -1,4 +1,4 @@
-// timeseries.csv written while the run goes (spec/linear-bogie.md §6): the
+// timeseries.csv written while the run goes (docs/model.md, "Outputs"): the
 // header from the series' columns, then each row once, as it is computed.
 // Numbers are printed in the shortest form that reads back to the same
 // double. Writing along with the run means a cancelled job's file is already

@@ -1,5 +1,5 @@
 // Linear critical speed: the lowest speed of a range with an unstable mode
-// (spec/linear-bogie.md §6), bracketed on the speed grid and bisected.
+// (docs/analysis.md), bracketed on the speed grid and bisected.
 //
 // The grid is scanned upwards; the first unstable grid speed after a stable
 // one brackets the crossing, which is bisected until the bracket is at most

@@ -1,5 +1,5 @@
 // Eigenvalues of the bogie at one speed for linear_analysis
-// (spec/linear-bogie.md §6, docs/analysis.md):
+// (docs/analysis.md):
 //  - passive: continuous eigenvalues s (1/s) of the bare bogie, the 12-state
 //    A of MakePlant with IDEAL actuators and no command;
 //  - controlled: eigenvalues z of the exact sampled-data closed loop at the

@@ -20,7 +20,7 @@ namespace railstab {
 
 namespace {
 
-constexpr double kCriticalSpeedTolerance = 0.1;  // m/s, spec §6
+constexpr double kCriticalSpeedTolerance = 0.1;  // m/s, docs/analysis.md
 constexpr std::size_t kMaxSpeedPoints = 2000;
 constexpr std::size_t kMaxFrequencyPoints = 10000;
 

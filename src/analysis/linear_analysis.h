@@ -1,5 +1,5 @@
 // Linear stability and frequency-response analysis of the bogie
-// (spec/linear-bogie.md §6):
+// (docs/analysis.md):
 //  - eigenvalues over a speed range, passive (bare bogie, continuous) and
 //    controlled (exact sampled-data closed loop with the delay as shift
 //    states, mapped s = ln(z) / T);

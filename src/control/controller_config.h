@@ -1,5 +1,5 @@
 // Digital PID control of the frame's lateral displacement and yaw
-// (spec/linear-bogie.md §4), and the actuator path that turns its commands
+// (docs/model.md), and the actuator path that turns its commands
 // into forces on the frame (§5).
 //
 // Sign convention: the error is e = -y_f * measurement_scale_y (lateral) and

@@ -35,7 +35,11 @@ DiscretePid::DiscretePid(const PidGains& g, double T, double Tf) {
 }
 
 DiscretePidTerms::DiscretePidTerms(std::complex<double> z, double T, double Tf)
-    : integral(T * z / (z - 1.0)), derivative((z - 1.0) / ((Tf + T) * z - Tf)) {}
+    : integral(T * z / (z - 1.0)),
+      derivative((z - 1.0) / ((Tf + T) * z - Tf)),
+      weight((z - 1.0) / z),
+      weighted_derivative(weight * derivative),
+      sample_time(T) {}
 
 std::complex<double> ContinuousPid(const PidGains& g, double filter_time,
                                    std::complex<double> s) {

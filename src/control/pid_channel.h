@@ -62,10 +62,18 @@ struct DiscretePid {
 struct DiscretePidTerms {
   std::complex<double> integral;    // T z / (z - 1); undefined at z = 1
   std::complex<double> derivative;  // (z - 1) / ((T_f + T) z - T_f)
+  std::complex<double> weight;      // w = (z - 1) / z
+  std::complex<double> weighted_derivative;  // w times the derivative term
+  double sample_time = 0;
   DiscretePidTerms() = default;
   DiscretePidTerms(std::complex<double> z, double sample_time, double filter_time);
   std::complex<double> Response(const PidGains& g) const {
     return g.kp + g.ki * integral + g.kd * derivative;
+  }
+  // w D(z), which removes the integrator's pole: finite at z = 1, where it
+  // is ki T.
+  std::complex<double> WeightedResponse(const PidGains& g) const {
+    return g.kp * weight + g.kd * weighted_derivative + g.ki * sample_time;
   }
 };
 

@@ -1,4 +1,4 @@
-// Parameters of the linear 6-DOF bogie (spec/linear-bogie.md §7), SI units.
+// Parameters of the linear 6-DOF bogie (docs/deviations.md), SI units.
 //
 // Stiffness and damping are per wheelset (k_px, k_py) or per bogie
 // (k_sx, k_sy, c_sx, c_sy) totals, exactly as the paper's matrices use them.

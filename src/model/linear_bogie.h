@@ -1,4 +1,4 @@
-// The paper's linear 6-DOF bogie (spec/linear-bogie.md §1-3, paper §2.1 and
+// The paper's linear 6-DOF bogie (docs/model.md, paper §2.1 and
 // Appendix, with its misprints corrected: docs/deviations.md).
 //
 // Coordinates x = [y_w1, psi_w1, y_w2, psi_w2, y_f, psi_f]: lateral
@@ -20,7 +20,7 @@
 
 namespace railstab {
 
-// How the track enters the wheelsets' equations (spec §3).
+// How the track enters the wheelsets' equations (docs/track-irregularity.md).
 //  kContact: creepages relative to the track (physical, default):
 //            lateral + (2 f22/v) e_i' + k_gy e_i, yaw + a e_i.
 //  kPaper:   the paper's w e(t), w = [k_py, 0, k_py, 0, 0, 0].

@@ -4,7 +4,7 @@
 // stability screen's frequency grid, the spectral grid).
 //
 // Feasible = closed loop asymptotically stable (structural modes excluded,
-// spec §6). TIME_DOMAIN: the screen decides (exact eigenvalues when it cannot),
+// docs/analysis.md). TIME_DOMAIN: the screen decides (exact eigenvalues when it cannot),
 // and only stable candidates are simulated — an unstable run would only grow.
 // SPECTRAL: the same screen, then the spectral objectives.
 #pragma once

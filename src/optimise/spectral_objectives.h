@@ -9,7 +9,7 @@
 // alignment PSD (m^2/(rad/m)), and H the response of the *sampled-data* loop
 // that TIME_DOMAIN simulates: the exact discretisation (track samples with a
 // first-order hold, command held, the delay as z^-d with the split hold of a
-// fractional remainder), the discrete PID of spec §4, y_f (m) or psi_f (rad)
+// fractional remainder), the discrete PID of docs/model.md, y_f (m) or psi_f (rad)
 // sampled at t_k per unit alignment at the leading wheelset, the trailing one
 // 2b/v later, in the case's input model. A harmonic of the track is a
 // sampled sinusoid, to which the discrete loop's steady response is exactly

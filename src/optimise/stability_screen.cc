@@ -200,7 +200,6 @@ StabilityScreen::Point StabilityScreen::Evaluate(double theta) const {
 
 StabilityScreen::Point StabilityScreen::MakePoint(double theta, const Eigen::Matrix2cd& m) const {
   const Complex z = std::polar(1.0, theta);
-  const Complex zinv = std::conj(z);
   Point out;
   out.m11 = m(0, 0);
   out.m12 = m(0, 1);
@@ -208,18 +207,15 @@ StabilityScreen::Point StabilityScreen::MakePoint(double theta, const Eigen::Mat
   out.m22 = m(1, 1);
   out.tr = m(0, 0) + m(1, 1);
   out.det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-  out.w = (z - 1.0) * zinv;
-  out.w2 = out.w * out.w;
   out.pid = DiscretePidTerms(z, T_, Tf_);
   if (theta == 0) out.pid.integral = 0;  // unused at z = 1
-  out.wb = out.w * out.pid.derivative;
+  out.w = out.pid.weight;
+  out.w2 = out.w * out.w;
   return out;
 }
 
 Complex StabilityScreen::Pid(const Point& p, const PidGains& g, bool weighted) const {
-  // w D(z) with w = (z-1)/z: the integral term T z/(z-1) becomes T.
-  if (weighted) return g.kp * p.w + g.kd * p.wb + g.ki * T_;
-  return p.pid.Response(g);
+  return weighted ? p.pid.WeightedResponse(g) : p.pid.Response(g);
 }
 
 // Row j of (I - diag(D) M) is w_j e_j - D_j M_j, with w_j = (z-1)/z when

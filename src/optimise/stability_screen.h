@@ -79,7 +79,7 @@ class StabilityScreen {
   struct Point {
     Complex m11, m12, m21, m22;        // M(z)
     Complex tr, det;                   // its trace and determinant
-    Complex w, w2, wb;                 // w = (z-1)/z, w^2, w times the derivative term
+    Complex w, w2;                     // w = (z-1)/z, w^2
     DiscretePidTerms pid;              // the PID's terms at z
   };
   Point Evaluate(double theta) const;

@@ -1,6 +1,6 @@
 // Time-domain simulation of the linear bogie under track irregularity, with
 // optional digital PID control, loop delay and actuators
-// (spec/linear-bogie.md §3-6).
+// (docs/model.md).
 //
 // The run is exact for the sampled-data system: the plant is discretised once
 // by the matrix exponential with the track input as a first-order hold between

@@ -9,7 +9,7 @@
 #include "core/errors.h"
 #include "track/track_irregularity.h"
 
-// Same signal on every machine (spec §3): the build turns off fused
+// Same signal on every machine (docs/track-irregularity.md): the build turns off fused
 // multiply-add contraction (-ffp-contract=off, CMakeLists.txt); an fma here
 // is written as std::fma.
 

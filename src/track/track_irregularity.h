@@ -1,6 +1,6 @@
 // Lateral alignment irregularity of the track, y_t(s), as a function of the
 // distance s along the track (m). Positive y_t is to the same side as positive
-// lateral displacement of the bogie (spec/linear-bogie.md §3).
+// lateral displacement of the bogie (docs/track-irregularity.md).
 //
 // Two sources:
 //  - SpectralIrregularity: the German high-speed alignment spectrum (low or

@@ -131,5 +131,57 @@ TEST(SpecConversion, LimitsAreResourceExhausted) {
   EXPECT_NO_THROW(ValidatedLinearSimulation("linear_simulation", spec.linear_simulation(), limits));
 }
 
+TEST(SpecConversion, InnerLoopAndItsGainsAreCarriedOver) {
+  const LinearSimulationConfig c = Convert(R"({"linear_simulation": {"actuator": {
+      "model": "INERTIAL", "inner_loop": "PHASE_LAG", "phase_lag_gain": 7,
+      "phase_lag_omega1": 31}}})");
+  EXPECT_EQ(c.actuator.inner_loop, InnerLoop::kPhaseLag);
+  EXPECT_EQ(c.actuator.phase_lag_gain, 7);
+  EXPECT_EQ(c.actuator.phase_lag_omega1, 31);
+  const LinearSimulationConfig i = Convert(R"({"linear_simulation": {"actuator": {
+      "model": "INERTIAL", "innerLoop": "INTEGRAL", "integralGain": 250}}})");
+  EXPECT_EQ(i.actuator.inner_loop, InnerLoop::kIntegral);
+  EXPECT_EQ(i.actuator.integral_gain, 250);
+  EXPECT_EQ(Convert(R"({"linear_simulation": {}})").actuator.inner_loop, InnerLoop::kDirect);
+}
+
+TEST(SpecConversion, AGainOfAnotherInnerLoopIsRefusedByName) {
+  const std::string message = ErrorOf([] {
+    Convert(R"({"linear_simulation": {"actuator": {"model": "INERTIAL",
+        "integral_gain": 250}}})");
+  });
+  EXPECT_NE(message.find("linear_simulation.actuator.integral_gain is not used when "
+                         "linear_simulation.actuator.inner_loop is DIRECT"),
+            std::string::npos)
+      << message;
+}
+
+TEST(SpecConversion, GainsAndDelayBeyondTheirBoundsNameFieldValueAndBound) {
+  const ServiceLimits limits;
+  const auto validate = [&](const std::string& json) -> std::pair<std::string, bool> {
+    try {
+      ValidatedLinearSimulation("linear_simulation", ParseJobSpecJson(json).linear_simulation(),
+                                limits);
+    } catch (const ResourceExhausted& e) {
+      return {e.what(), true};
+    } catch (const std::exception& e) {
+      return {e.what(), false};
+    }
+    return {"", false};
+  };
+  const auto [gain, gain_limit] = validate(
+      R"({"linear_simulation": {"controller": {"lateral": {"kp": 1e306}}}})");
+  EXPECT_FALSE(gain_limit);
+  EXPECT_NE(gain.find("linear_simulation.controller.lateral.kp"), std::string::npos) << gain;
+  EXPECT_NE(gain.find("1e+306"), std::string::npos) << gain;
+  EXPECT_NE(gain.find("100000000"), std::string::npos) << gain;
+  const auto [delay, delay_limit] = validate(
+      R"({"linear_simulation": {"sample_time": 0.001, "controller": {"delay": 2.0}}})");
+  EXPECT_TRUE(delay_limit);
+  EXPECT_NE(delay.find("linear_simulation.controller.delay"), std::string::npos) << delay;
+  EXPECT_NE(delay.find("2000"), std::string::npos) << delay;
+  EXPECT_NE(delay.find("250"), std::string::npos) << delay;
+}
+
 }  // namespace
 }  // namespace railstab::jobs

@@ -1,6 +1,6 @@
 // Linear critical speed and the controlled (sampled-data) eigenvalues.
-// References: the spec's statement of the presets' critical speeds (an
-// independent computation, spec §7), eigenvalues the test computes itself
+// References: the presets' critical speeds stated in docs/deviations.md (an
+// independent computation), eigenvalues the test computes itself
 // from LinearBogie::StateMatrix, and the exact map z = e^{sT} of a loop whose
 // controller does nothing.
 #include "analysis/critical_speed.h"
@@ -30,7 +30,7 @@ double MaxRealPart(const BogieParameters& p, double v) {
 
 ControllerConfig PaperController(double delay) {
   ControllerConfig c;
-  c.lateral = {188.627, 42.933, 0.730};  // spec/api.md, the paper's Table 1
+  c.lateral = {188.627, 42.933, 0.730};  // the paper's Table 1
   c.delay = delay;
   return c;
 }
@@ -65,7 +65,7 @@ TEST(CriticalSpeedSearchTest, BisectsToToleranceAndReportsUpperEnd) {
 
 // Spec §7: with f11 = f22 = 2e7 N the passive critical speed is about
 // 372 km/h; with the Hertz-Kalker coefficients at 70 kN about 262 km/h. The
-// spec's figures carry three digits, so 1 % is their resolution. The
+// stated figures carry three digits, so 1 % is their resolution. The
 // bisection must land within 0.1 m/s above the true crossing, checked on
 // eigenvalues computed here.
 TEST(CriticalSpeedTest, PassivePresetsMatchSpecAndBracketTheCrossing) {
@@ -163,7 +163,7 @@ TEST(CriticalSpeedTest, DelayLineZerosAreLeftOutAndNoted) {
 }
 
 // INERTIAL actuators pass no steady force, so each PID integrator forms a mode
-// at z = 1 the bogie never feels (spec §6): listed as structural, excluded
+// at z = 1 the bogie never feels (docs/analysis.md): listed as structural, excluded
 // from the verdict, so 100 m/s (stable with IDEAL actuators) stays stable.
 TEST(CriticalSpeedTest, StructuralModesAreFlaggedAndExcluded) {
   LinearAnalysisConfig c;

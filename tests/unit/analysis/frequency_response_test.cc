@@ -1,7 +1,7 @@
-// Frequency response from track alignment (spec §6). References: the
+// Frequency response from track alignment (docs/analysis.md). References: the
 // second-order equations of motion solved here from M, C, K, E_d, E_v, B (not
 // the state-space plant the analysis uses), and the steady state of a
-// time-domain run on a tabulated sinusoidal track (STYLE.md §7).
+// time-domain run on a tabulated sinusoidal track (references independent of the code under test).
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -24,7 +24,7 @@ constexpr double kPi = std::numbers::pi;
 
 ControllerConfig PaperController() {
   ControllerConfig c;
-  c.lateral = {188.627, 42.933, 0.730};  // spec/api.md, the paper's Table 1
+  c.lateral = {188.627, 42.933, 0.730};  // the paper's Table 1
   c.delay = 0.03;
   return c;
 }
@@ -45,7 +45,7 @@ struct Response {
 
 // (-w^2 M + i w C + K) X = (E_d + i w E_v) [1, e^{-i w 2b/v}]^T + B F, with the
 // actuator force F = Alloc diag(K_lat, K_yaw) e^{-i w tau} [-s_y y_f, -s_psi psi_f]
-// when a controller is given: spec §4 (error sign, allocation) with the PID's
+// when a controller is given: docs/model.md (error sign, allocation) with the PID's
 // continuous limit K(s) = kp + ki/s + kd s/(T_f s + 1) (I: sum T e -> 1/s,
 // D: (T_f D' + e - e_prev)/(T_f + T) -> s/(T_f s + 1) as T -> 0).
 Response SecondOrderResponse(const LinearBogie& bogie, double f,
@@ -198,7 +198,7 @@ LinearAnalysisResult ResponseAt(const LinearSimulationConfig& sim, double f) {
   return AnalyseLinear(c);
 }
 
-// The run sees the track as the first-order hold of its samples (spec §6
+// The run sees the track as the first-order hold of its samples (docs/analysis.md
 // conventions); the fundamental of a linearly interpolated sinusoid is the
 // sinusoid times sinc^2(wT/2) ~ 1 - (wT)^2 / 12 (the triangle kernel's
 // transform), while e_1 is measured from the exact samples.

@@ -2,7 +2,7 @@
 // wheelset's inertia is negligible against the creep forces, a wheelset with
 // conicity lambda, rolling radius r0 and contact half distance l0 sways with
 // wavelength L = 2 pi sqrt(r0 l0 / lambda), i.e. at the frequency v / L.
-// STYLE.md §7: the reference is the closed form and a 4x4 system assembled
+// The reference is the closed form and a 4x4 system assembled
 // here from the textbook equations, not the program's output.
 #include <algorithm>
 #include <cmath>
@@ -22,7 +22,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // Bogie with the wheelsets cut loose from the frame: with k_px = k_py = 0 the
-// wheelset rows of K keep only the creep terms (spec §2), so each wheelset
+// wheelset rows of K keep only the creep terms (docs/model.md), so each wheelset
 // is a free wheelset.
 BogieParameters FreeWheelsets() {
   BogieParameters p = BogieParameters::Paper();

@@ -1,5 +1,5 @@
 // Matrices of the linear bogie against a case derived by hand from the
-// spec's equations (spec/linear-bogie.md §2), and the kinematic hunting of a
+// equations of docs/model.md, and the kinematic hunting of a
 // free wheelset (Klingel) from its eigenvalues.
 #include <cmath>
 #include <numbers>

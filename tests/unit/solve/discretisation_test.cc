@@ -89,6 +89,16 @@ TEST(DiscretisationTest, InertialActuatorsMatchCvode) {
   ExpectMatchesCvode(c);
 }
 
+TEST(DiscretisationTest, IntegralAndPhaseLagInnerLoopsMatchCvode) {
+  for (const InnerLoop loop : {InnerLoop::kIntegral, InnerLoop::kPhaseLag}) {
+    LinearSimulationConfig c = ShortCase();
+    c.controller = Table1(0.0305);
+    c.actuator.model = ActuatorModel::kInertial;
+    c.actuator.inner_loop = loop;
+    ExpectMatchesCvode(c);
+  }
+}
+
 TEST(DiscretisationTest, DelayOfNSamplesIsAnExactShiftOfTheForce) {
   for (int n : {0, 1, 30}) {
     LinearSimulationConfig c = ShortCase();

@@ -18,7 +18,8 @@ namespace {
 struct Rhs {
   const LinearBogie* bogie;
   bool inertial;
-  double mp, kp, cp, hf, lm;
+  double mp, kp, cp, lm;
+  double hd = 0, hi = 0;  // H(s) = hd + hi / s of the inner force loop
   // Inputs over the current interval.
   double t0 = 0, T = 0;
   double e0[2] = {0, 0}, e1[2] = {0, 0};
@@ -39,11 +40,13 @@ struct Rhs {
     if (inertial) {
       z << y[12], y[13];
       zd << y[14], y[15];
-      // F_t = c z' + k z - F_a and F_a = -h (F_c - F_t), solved as a 2x2 system.
+      // F_t = c z' + k z - F_a and F_a = -hd (F_c - F_t) - hi xi, xi the
+      // integral of F_c - F_t, solved as a 2x2 system.
       for (int j = 0; j < 2; ++j) {
         Eigen::Matrix2d A;
-        A << 1, 1, -hf, 1;  // [F_t + F_a = c z' + k z ; F_a - h F_t = -h F_c]
-        const Eigen::Vector2d rhs(cp * zd(j) + kp * z(j), -hf * fc(j));
+        A << 1, 1, -hd, 1;  // [F_t + F_a = c z' + k z ; F_a - hd F_t = -hd F_c - hi xi]
+        const double xi = hi != 0 ? y[16 + j] : 0.0;
+        const Eigen::Vector2d rhs(cp * zd(j) + kp * z(j), -hd * fc(j) - hi * xi);
         const Eigen::Vector2d sol = A.lu().solve(rhs);
         ft(j) = sol(0);
         fa(j) = sol(1);
@@ -63,6 +66,7 @@ struct Rhs {
       for (int j = 0; j < 2; ++j) {
         ydot[12 + j] = zd(j);
         ydot[14 + j] = (fa(j) - cp * zd(j) - kp * z(j)) / mp - ym_dd[j];
+        if (hi != 0) ydot[16 + j] = fc(j) - ft(j);
       }
     }
   }
@@ -91,10 +95,17 @@ ReferenceRun IntegrateWithCvode(const LinearBogie& bogie, const ActuatorConfig& 
   rhs.mp = actuator.moving_mass;
   rhs.kp = rhs.mp * wp * wp;
   rhs.cp = 2 * actuator.damping_ratio * rhs.mp * wp;
-  rhs.hf = actuator.force_feedback_gain;
+  switch (actuator.inner_loop) {
+    case InnerLoop::kDirect: rhs.hd = actuator.force_feedback_gain; break;
+    case InnerLoop::kIntegral: rhs.hi = actuator.integral_gain; break;
+    case InnerLoop::kPhaseLag:
+      rhs.hd = actuator.phase_lag_gain;
+      rhs.hi = actuator.phase_lag_gain * actuator.phase_lag_omega1;
+      break;
+  }
   rhs.lm = bogie.parameters().actuator_lever_arm;
   rhs.T = T;
-  const int n = rhs.inertial ? 16 : 12;
+  const int n = rhs.inertial ? (rhs.hi != 0 ? 18 : 16) : 12;
 
   SUNContext ctx;
   Check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
@@ -109,7 +120,7 @@ ReferenceRun IntegrateWithCvode(const LinearBogie& bogie, const ActuatorConfig& 
   Check(CVodeSetUserData(mem, &rhs), "user data");
   Check(CVodeSetMaxNumSteps(mem, 100000), "max steps");
 
-  // PID and delay line as the spec writes them.
+  // PID and delay line as docs/model.md writes them.
   const int d = controller ? static_cast<int>(std::floor(controller->delay / T + 1e-9)) : 0;
   const double delta = controller ? controller->delay - d * T : 0;
   const bool split = delta > 1e-9 * T;

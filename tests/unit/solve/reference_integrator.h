@@ -1,7 +1,7 @@
 // An independent reference for the sampled-data runs: the bogie's second-
 // order equations (and the inertial actuators in the paper's own form, eqs.
 // 3-8) integrated by SUNDIALS CVODE at tight tolerance between control
-// instants, with a PID and delay line written out here from the spec.
+// instants, with a PID and delay line written out here from docs/model.md.
 #pragma once
 
 #include <optional>

@@ -229,3 +229,31 @@ TEST(SimulationControlTest, CancelDuringSetupThrows) {
 
 }  // namespace
 }  // namespace railstab
+
+namespace railstab {
+namespace {
+
+// An integral or phase-lag inner loop gives each actuator a mode at s = 0
+// (the mass at rest at any offset its integral balances), and with a PID
+// integrator one more per integrating channel: all structural, excluded.
+TEST(SimulationTest, IntegralInnerLoopModesAreStructural) {
+  for (const InnerLoop loop : {InnerLoop::kIntegral, InnerLoop::kPhaseLag}) {
+    LinearSimulationConfig c;
+    c.duration = 1;
+    ControllerConfig k;
+    k.lateral = {188.627, 42.933, 0.730};
+    k.delay = 0.03;
+    c.controller = k;
+    c.actuator.model = ActuatorModel::kInertial;
+    c.actuator.inner_loop = loop;
+    const LinearSimulationCase sim(c);
+    const StabilityReport with_integrator = sim.Stability(c.controller);
+    EXPECT_EQ(with_integrator.structural_modes, 4) << static_cast<int>(loop);
+    k.lateral.ki = 0;
+    const StabilityReport without = sim.Stability(k);
+    EXPECT_EQ(without.structural_modes, 2) << static_cast<int>(loop);
+  }
+}
+
+}  // namespace
+}  // namespace railstab

@@ -1,5 +1,5 @@
 // Checks of the track alignment irregularity against closed forms and
-// independent numerics (STYLE.md section 7).
+// independent numerics (references independent of the code under test).
 #include "track/track_irregularity.h"
 
 #include <algorithm>
@@ -58,7 +58,7 @@ double Variance(const std::vector<double>& y) {
 // ----------------------------------------------------------------- spectrum
 
 TEST(GermanSpectrumTest, PsdAtHandComputedPoints) {
-  // Evaluated with exact rational arithmetic from the spec's constants:
+  // Evaluated with exact rational arithmetic from the spectrum's published constants:
   // at W = W_c, S = A / (2 (W_c^2 + W_r^2)); at W = 0, S = A / W_r^2;
   // high spectrum at W = 1 rad/m, S = A W_c^2 / ((1 + W_r^2)(1 + W_c^2)).
   const auto low = IrregularitySpectrum::kGermanLow;
