@@ -32,12 +32,12 @@ class ControlPath {
   };
   State Start() const { return {controller_.Start(), DelayLine(split_)}; }
 
-  // Sample k (counting from 0 by one): measurement [y_f, psi_f] in.
-  LoopCommands Step(State& s, std::size_t k, const Eigen::Vector2d& measurement) const {
-    LoopCommands c;
-    c.computed = allocation_ * controller_.Step(s.controller, measurement);
-    c.acting = s.delay.Push(k, c.computed);
-    return c;
+  // Sample k (counting from 0 by one): measurement [y_f, psi_f] in, the
+  // commands of this sample out (written in place: the offline loop's hot
+  // path).
+  void Step(State& s, std::size_t k, const Eigen::Vector2d& measurement, LoopCommands& c) const {
+    c.computed.noalias() = allocation_ * controller_.Step(s.controller, measurement);
+    s.delay.Push(k, c.computed, c.acting);
   }
 
   const SampledController& controller() const { return controller_; }

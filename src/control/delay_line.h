@@ -50,15 +50,18 @@ class DelayLine {
       : split_(split), ring_(static_cast<std::size_t>(split.whole) + 2, Eigen::Vector2d::Zero()) {}
 
   // Stores u_k, the command computed at t_k (k counts up from 0 by one),
-  // and returns the commands acting in interval k.
-  ActingCommands Push(std::size_t k, const Eigen::Vector2d& command) {
+  // and gives the commands acting in interval k.
+  void Push(std::size_t k, const Eigen::Vector2d& command, ActingCommands& acting) {
     const std::size_t size = ring_.size();
     ring_[k % size] = command;
     const std::size_t d = static_cast<std::size_t>(split_.whole);
-    auto at = [&](std::size_t lag) -> Eigen::Vector2d {
-      return k >= lag ? ring_[(k - lag) % size] : Eigen::Vector2d::Zero();
-    };
-    return {at(d), at(d + 1)};
+    acting.newer = k >= d ? ring_[(k - d) % size] : Eigen::Vector2d::Zero();
+    acting.older = k >= d + 1 ? ring_[(k - d - 1) % size] : Eigen::Vector2d::Zero();
+  }
+  ActingCommands Push(std::size_t k, const Eigen::Vector2d& command) {
+    ActingCommands acting;
+    Push(k, command, acting);
+    return acting;
   }
   const DelaySplit& split() const { return split_; }
 

@@ -19,7 +19,9 @@ inline constexpr double kMaxScale = 1e9;
 // Whole samples of loop delay: each adds two states to the sampled closed
 // loop, whose dense eigenproblem is solved per speed of an analysis and per
 // stability check. 250 samples (0.25 s at 1 kHz, eight times the paper's
-// 30 ms) give about 520 states, solved in about 0.2 s (bench/README.md).
+// 30 ms) give about 520 states, solved in 0.5-0.8 s on a 2-core machine
+// (bench/README.md): the longest step of a job that cannot check for a
+// cancel in between.
 inline constexpr int kMaxDelaySamples = 250;
 
 // ResourceExhausted naming both fields, the value and the bound when the
