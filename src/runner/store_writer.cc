@@ -160,7 +160,20 @@ void StoreWriter::RunBatch(std::unique_lock<std::mutex>& lock) {
     for (auto& error : errors) error = "unknown store error";
   }
 
+  // Report what is stored before releasing waiters, so a caller whose
+  // durable write returned finds its events where watchers read them.
   std::vector<v1::JobEvent> stored;
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    if (!errors[i].empty()) continue;
+    stored.insert(stored.end(), std::make_move_iterator(batch[i].events.begin()),
+                  std::make_move_iterator(batch[i].events.end()));
+  }
+  try {
+    if (!stored.empty() && on_stored_) on_stored_(stored);
+  } catch (const std::exception& e) {
+    spdlog::error("job store writer: {}", e.what());
+  }
+
   std::vector<std::pair<std::string, std::string>> newly_failed;
   lock.lock();
   for (std::size_t i = 0; i < batch.size(); ++i) {
@@ -170,10 +183,7 @@ void StoreWriter::RunBatch(std::unique_lock<std::mutex>& lock) {
     if (errors[i].empty()) {
       p.stored = std::max(p.stored, p.in_flight);
       p.error.clear();
-      const bool finished = v1::IsTerminal(batch[i].record.state());
-      stored.insert(stored.end(), std::make_move_iterator(batch[i].events.begin()),
-                    std::make_move_iterator(batch[i].events.end()));
-      if (finished && !p.has_write) pending_.erase(it);
+      if (v1::IsTerminal(batch[i].record.state()) && !p.has_write) pending_.erase(it);
       continue;
     }
     // Keep the events (they go first again) and the newest record.
@@ -203,7 +213,6 @@ void StoreWriter::RunBatch(std::unique_lock<std::mutex>& lock) {
       spdlog::error("job {}: cannot store its events: {}", id, message);
       if (on_job_error_) on_job_error_(id, message);
     }
-    if (!stored.empty() && on_stored_) on_stored_(stored);
   } catch (const std::exception& e) {
     spdlog::error("job store writer: {}", e.what());
   } catch (...) {

@@ -3,7 +3,8 @@
 // batches, one SQLite transaction per batch, at least every
 // `flush_interval` (50 ms), sooner when `batch_events` (512) are pending or
 // a caller waits for durability. After each commit it reports the stored
-// events (`on_stored`, called on the writer thread, no lock held).
+// events (`on_stored`, called on the writer thread, no lock held) before
+// it lets Wait() return for them.
 //
 // Bounds: a job's pending (appended, not yet stored) events are bounded by
 // `max_pending_bytes` (64 MiB of serialised events). Append never drops an
