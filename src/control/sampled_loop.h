@@ -37,7 +37,7 @@ std::size_t RunSampledLoop(Plant& plant, const ControlPath* path, Clock& clock,
   LoopCommands commands;
   for (std::size_t k = 0; k <= steps; ++k) {
     if (!clock.Tick(k)) return k;
-    if (state) path->Step(*state, k, plant.Measure(), commands);
+    if (path != nullptr) path->Step(*state, k, plant.Measure(), commands);
     observe(k, static_cast<const Plant&>(plant), static_cast<const LoopCommands&>(commands));
     if (k == steps) break;
     plant.Advance(k, commands.acting);
