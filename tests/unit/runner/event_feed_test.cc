@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <thread>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 namespace railstab::jobs {
@@ -35,7 +37,8 @@ class EventFeedTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("railstab-feed-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("railstab-feed-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+            "-" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     store_ = std::make_unique<JobStore>(dir_);
     v1::Job job;

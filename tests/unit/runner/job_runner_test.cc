@@ -9,6 +9,8 @@
 #include <set>
 #include <thread>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
@@ -60,7 +62,8 @@ class JobRunnerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("railstab-runner-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("railstab-runner-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+            "-" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     store_ = std::make_unique<JobStore>(dir_);
     EventHubOptions options;

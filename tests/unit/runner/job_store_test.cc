@@ -7,6 +7,8 @@
 #include <mutex>
 #include <thread>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
@@ -19,7 +21,7 @@ namespace {
 
 std::filesystem::path FreshDir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() /
-             ("railstab-store-" + name + "-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+             ("railstab-store-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir;
 }
