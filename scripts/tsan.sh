@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # ThreadSanitizer run of the concurrency tests: the job runner, the event
-# hub and feeds, the store writer and the job store. Builds only the unit
+# hub and feeds, the store writer, the job store and the loop clocks (an
+# outside party stepping a loop). Builds only the unit
 # test binary in build-tsan (RAILSTAB_TSAN_BUILD_DIR to change it), then runs
 # the runner/feed/store suites with halt_on_error: any data race fails.
 set -euo pipefail
@@ -15,4 +16,4 @@ cmake -S . -B "$dir" -G Ninja \
 cmake --build "$dir" -j "$jobs" --target railstab_unit_tests
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ${TSAN_OPTIONS:-}"
 "$dir/tests/railstab_unit_tests" \
-  --gtest_filter='EventFeedTest.*:JobRunnerTest.*:JobStore.*:JobCheckpoint.*'
+  --gtest_filter='EventFeedTest.*:JobRunnerTest.*:JobStore.*:JobCheckpoint.*:SampledLoopTest.*'
