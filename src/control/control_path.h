@@ -40,10 +40,6 @@ class ControlPath {
     s.delay.Push(k, c.computed, c.acting);
   }
 
-  const SampledController& controller() const { return controller_; }
-  const Eigen::Matrix2d& allocation() const { return allocation_; }
-  const DelaySplit& delay() const { return split_; }
-
  private:
   SampledController controller_;
   Eigen::Matrix2d allocation_;

@@ -30,11 +30,6 @@ ControllerStateSpace SampledController::StateSpace() const {
   return ss;
 }
 
-Eigen::Vector2cd SampledController::Response(std::complex<double> z) const {
-  const DiscretePidTerms terms(z, T_, Tf_);
-  return {terms.Response(lateral_) * error_gain_(0), terms.Response(yaw_) * error_gain_(1)};
-}
-
 Eigen::Vector2cd SampledController::ContinuousResponse(std::complex<double> s) const {
   return {ContinuousPid(lateral_, Tf_, s) * error_gain_(0),
           ContinuousPid(yaw_, Tf_, s) * error_gain_(1)};

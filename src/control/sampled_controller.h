@@ -10,8 +10,8 @@
 // own State, so one controller serves many runs at once.
 //
 // Faces: Step (time), StateSpace (discrete, input [y_f, psi_f], output
-// [F_y, M]), Response (at z, per channel, scale and sign included) and
-// ContinuousResponse (at s, the T -> 0 limit).
+// [F_y, M]), ContinuousResponse (at s, the T -> 0 limit); at z the gains
+// and error_gain with DiscretePidTerms (control/pid_channel.h).
 #pragma once
 
 #include <complex>
@@ -47,9 +47,8 @@ class SampledController {
   }
 
   ControllerStateSpace StateSpace() const;
-  // diag entries of the transfer from [y_f, psi_f] to [F_y, M] at z
-  // (undefined at z = 1 when a channel integrates).
-  Eigen::Vector2cd Response(std::complex<double> z) const;
+  // diag entries of the transfer from [y_f, psi_f] to [F_y, M] of the
+  // continuous law (at z the screens use DiscretePidTerms with error_gain).
   Eigen::Vector2cd ContinuousResponse(std::complex<double> s) const;
 
   const PidGains& lateral() const { return lateral_; }

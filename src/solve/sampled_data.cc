@@ -97,7 +97,6 @@ ClosedLoop MakeClosedLoop(const ContinuousPlant& p, const DiscretePlant& d,
   };
 
   ClosedLoop cl;
-  cl.integrating_channels = ctrl.integrators;
   cl.structural = (p.inertial ? ctrl.integrators : 0) + p.actuator_integrators;
   cl.A = Eigen::MatrixXd::Zero(N, N);
   cl.A.block(0, 0, n, n) = d.Phi;

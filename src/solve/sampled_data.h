@@ -41,7 +41,6 @@ DiscretePlant Discretise(const ContinuousPlant& plant, double sample_time, doubl
 // register (control/).
 struct ClosedLoop {
   Eigen::MatrixXd A;
-  int integrating_channels = 0;  // PID channels with ki != 0
   // Modes at z = 1 that the frame never feels and that stability verdicts
   // exclude: the PID integrators when the actuators are inertial (they pass
   // no steady force) and the actuators' own integral inner loops.
