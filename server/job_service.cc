@@ -71,6 +71,13 @@ grpc::ServerUnaryReactor* JobServiceImpl::CancelJob(grpc::CallbackServerContext*
   return Answer(context, auth_, [&] { *response = runner_.Cancel(request->job_id()); });
 }
 
+grpc::ServerUnaryReactor* JobServiceImpl::EmergencyStop(grpc::CallbackServerContext* context,
+                                                        const v1::EmergencyStopRequest* request,
+                                                        v1::Job* response) {
+  return Answer(context, auth_,
+                [&] { *response = runner_.EmergencyStop(request->job_id(), request->reason()); });
+}
+
 grpc::ServerWriteReactor<v1::JobEvent>* JobServiceImpl::WatchJob(
     grpc::CallbackServerContext* context, const v1::WatchJobRequest* request) {
   grpc::Status status = auth_.Check(*context);

@@ -1,4 +1,5 @@
 // railstab-server: the job service on a TCP port (api.md "Server").
+#include "adapter/hil_conversion.h"
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -37,6 +38,10 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", options.tls_key_file, "PEM private key");
   app.add_option("--token-file", token_file, "require 'authorization: Bearer <token>'");
   app.add_option("--port-file", port_file, "write the bound port to this file once listening");
+  std::string hil_rigs;
+  app.add_option("--hil-rigs", hil_rigs, "HIL rig profiles (JSON, docs/hil.md \"Rigs\")");
+  app.add_option("--emulator", options.kinds.emulator_path,
+                 "railstab-actuator-emulator for EMULATOR rigs (default: next to this binary)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -54,6 +59,7 @@ int main(int argc, char** argv) {
 
   try {
     if (!token_file.empty()) options.token = railstab::server::ReadTokenFile(token_file);
+    if (!hil_rigs.empty()) options.kinds.hil_rigs = railstab::jobs::LoadHilRigs(hil_rigs);
     railstab::server::ServiceHost host(options);
     host.Start();
     const std::string host_part = options.listen.substr(0, options.listen.rfind(':'));

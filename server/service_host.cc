@@ -46,7 +46,7 @@ ServiceHost::~ServiceHost() { Shutdown(std::chrono::milliseconds(0)); }
 void ServiceHost::Start() {
   store_ = std::make_unique<jobs::JobStore>(options_.data_dir);
   hub_ = std::make_unique<jobs::EventHub>(*store_);
-  runner_ = std::make_unique<jobs::JobRunner>(*store_, *hub_, jobs::DefaultJobKinds(),
+  runner_ = std::make_unique<jobs::JobRunner>(*store_, *hub_, jobs::DefaultJobKinds(options_.kinds),
                                               options_.runner);
   const auto [interrupted, requeued] = runner_->Recover();
   if (interrupted || requeued) {

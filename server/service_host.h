@@ -13,6 +13,7 @@
 #include <grpcpp/channel.h>
 #include <grpcpp/server.h>
 
+#include "kinds/job_kinds.h"
 #include "runner/job_runner.h"
 
 namespace railstab::server {
@@ -24,6 +25,7 @@ struct ServerOptions {
   std::string tls_cert_file;  // with tls_key_file: serve TLS
   std::string tls_key_file;
   std::string token;          // non-empty: bearer-token auth
+  jobs::KindOptions kinds;    // HIL rigs, the emulator's path
 };
 
 class JobServiceImpl;

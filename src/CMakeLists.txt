@@ -101,6 +101,7 @@ target_link_libraries(railstab_kinds PUBLIC railstab_adapter railstab_runner rai
 add_library(railstab_adapter_sdk INTERFACE)
 target_include_directories(railstab_adapter_sdk INTERFACE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(railstab_adapter_sdk INTERFACE Boost::headers)
-file(GLOB RAILSTAB_HIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hil/*.cc)
+file(GLOB RAILSTAB_HIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hil/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/hil/session/*.cc)
 add_library(railstab_hil STATIC ${RAILSTAB_HIL_SOURCES})
 target_link_libraries(railstab_hil PUBLIC railstab_adapter_sdk railstab_lib)

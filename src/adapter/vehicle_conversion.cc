@@ -95,6 +95,10 @@ VehicleModelConfig ConvertModel(std::string_view prefix, const Spec& s) {
 
 // Fields 1-7 of VehicleController are Controller's: one conversion serves.
 ControllerConfig ConvertVehicleController(std::string_view prefix, const v1::VehicleController& c) {
+  if (c.location() != v1::SIMULATOR) {
+    throw InvalidArgument(fmt::format("{} ADAPTER is for hil_session only: here the server runs the PID",
+                                      Field(prefix, "location")));
+  }
   v1::Controller linear;
   linear.ParseFromString(c.SerializeAsString());
   return ConvertController(prefix, linear);

@@ -18,6 +18,9 @@ struct RunControl {
   // check (at least every few milliseconds of work) by throwing Cancelled, or,
   // where its header says so, by returning what it has so far.
   const std::atomic<bool>* cancel = nullptr;
+  // Set with `cancel` by an emergency stop: a HIL session skips its ramp and
+  // goes to the safe state at once; other runs treat it as a cancel.
+  const std::atomic<bool>* emergency_stop = nullptr;
   // A run that keeps a time series shows it while it grows: `series` holds
   // the rows computed so far, of `total_rows` expected. Rows already shown
   // never change.

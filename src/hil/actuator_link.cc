@@ -71,6 +71,21 @@ bool MasterLink::PollNewest(MeasFrame* frame) {
   return master_->TakeMeas(&frame->meas, &frame->cycle);
 }
 
+bool MasterLink::WaitNewest(MeasFrame* frame, std::int64_t timeout_ns) {
+  const std::int64_t start = Now();
+  while (true) {
+    Drain();
+    if (master_->TakeMeas(&frame->meas, &frame->cycle)) return true;
+    if (master_->phase() == MasterPhase::kFailed || Now() - start > timeout_ns) return false;
+    Idle();
+  }
+}
+
+void MasterLink::SendZero(std::uint64_t cycle) {
+  master_->SendZeroCmd(cycle, Now(), out_);
+  Flush();
+}
+
 void MasterLink::SafeState(std::uint64_t cycle) {
   master_->SendZeroCmd(cycle, Now(), out_);
   master_->SendStop(StopMode::kImmediate, StopReason::kFault, Now(), out_, false);

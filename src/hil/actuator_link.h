@@ -53,6 +53,11 @@ class ActuatorLink {
   // Real-time: drains what has arrived; the newest valid MEAS since the
   // last call, if any.
   virtual bool PollNewest(MeasFrame* frame) = 0;
+  // Real-time, LOCKSTEP: waits up to `timeout_ns` for a MEAS newer than the
+  // last one taken; false on timeout or when the master failed.
+  virtual bool WaitNewest(MeasFrame* frame, std::int64_t timeout_ns) = 0;
+  // Real-time: a zero CMD with SAFE set for `cycle` (after the fault sequence).
+  virtual void SendZero(std::uint64_t cycle) = 0;
   // Real-time, once per cycle of the fault sequence: a zero CMD with SAFE
   // set for `cycle`, then STOP(IMMEDIATE, FAULT) as a new datagram.
   virtual void SafeState(std::uint64_t cycle) = 0;
@@ -72,6 +77,8 @@ class MasterLink : public ActuatorLink {
   bool Start(std::uint64_t first_cycle, std::string* error) override;
   void Send(const CmdFrame& frame) override;
   bool PollNewest(MeasFrame* frame) override;
+  bool WaitNewest(MeasFrame* frame, std::int64_t timeout_ns) override;
+  void SendZero(std::uint64_t cycle) override;
   void SafeState(std::uint64_t cycle) override;
   bool Close(StopMode mode, StopReason reason, std::string* error) override;
   LinkCounters Counters() const override;

@@ -175,7 +175,7 @@ class Master {
   void SendZeroCmd(std::uint64_t k, std::int64_t now, Outbox& out) {
     Cmd zero;
     zero.n_ch = setup_.config.n_ch;
-    SendCmd(k, zero, now, out);
+    SendCmd(k, zero, now, out, /*safe=*/true);
   }
   // STOP(IMMEDIATE, FAULT) is sent on three cycles as new datagrams, not resends.
   void SendStop(StopMode mode, StopReason reason, std::int64_t now, Outbox& out,
@@ -252,7 +252,9 @@ class Master {
                     ch.adapter_channel, a.n_ch - 1);
       const RigChannelLimits& lim = a.channels[ch.adapter_channel];
       if (lim.force_max_N < ch.force_limit_N || lim.stroke_max_m < ch.stroke_trip_m)
-        return Fail("channels[%d]: the rig's limits are below the job's", i);
+        return Fail("channels[%d] (adapter channel %u): the rig declares force_max %.0f N and stroke_max %.4f m, "
+                    "below the job's %.0f N and %.4f m", i, ch.adapter_channel, lim.force_max_N, lim.stroke_max_m,
+                    ch.force_limit_N, ch.stroke_trip_m);
     }
     SendControl(c, static_cast<std::uint8_t>(State::kConfiguration), now, out);
     phase_ = MasterPhase::kConfig;

@@ -2,7 +2,7 @@
 
 namespace railstab::jobs {
 
-JobKindRegistry DefaultJobKinds() {
+JobKindRegistry DefaultJobKinds(const KindOptions& options) {
   JobKindRegistry registry;
   registry.Add(MakeLinearSimulationJob());
   registry.Add(MakeLinearAnalysisJob());
@@ -11,6 +11,7 @@ JobKindRegistry DefaultJobKinds() {
   registry.Add(MakeVehicleAnalysisJob());
   registry.Add(MakeActuatorStudyJob());
   registry.Add(MakeDelayIdentificationJob());
+  registry.Add(MakeHilSessionJob(options));
   return registry;
 }
 

@@ -5,9 +5,16 @@
 
 #include <memory>
 
+#include "railstab/v1/spec.pb.h"
 #include "runner/job_kind.h"
 
 namespace railstab::jobs {
+
+// What the server gives the kinds besides the spec.
+struct KindOptions {
+  v1::HilRigs hil_rigs;        // --hil-rigs
+  std::string emulator_path;   // railstab-actuator-emulator for EMULATOR rigs; empty: found next to the server
+};
 
 std::unique_ptr<JobKind> MakeLinearSimulationJob();
 std::unique_ptr<JobKind> MakeLinearAnalysisJob();
@@ -16,8 +23,9 @@ std::unique_ptr<JobKind> MakeVehicleSimulationJob();
 std::unique_ptr<JobKind> MakeVehicleAnalysisJob();
 std::unique_ptr<JobKind> MakeActuatorStudyJob();
 std::unique_ptr<JobKind> MakeDelayIdentificationJob();
+std::unique_ptr<JobKind> MakeHilSessionJob(const KindOptions& options);
 
 // Every kind above, for the server's runner.
-JobKindRegistry DefaultJobKinds();
+JobKindRegistry DefaultJobKinds(const KindOptions& options = {});
 
 }  // namespace railstab::jobs

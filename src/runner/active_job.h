@@ -65,6 +65,7 @@ class ActiveJob {
 
   // Stop flags: cancel asks the run to stop; interrupt says why (shutdown).
   std::atomic<bool> cancel{false};
+  std::atomic<bool> emergency_stop{false};  // set before cancel by EmergencyStop
   std::atomic<bool> interrupt{false};
   // Given by the submitter before the job is queued; read by its run.
   std::shared_ptr<JobAttachment> attachment;

@@ -31,6 +31,9 @@ class CheckpointingJobContext final : public JobContext {
   }
   void SetSummary(const v1::Summary& summary) override { inner_.SetSummary(summary); }
   JobAttachment* attachment() override { return inner_.attachment(); }
+  std::string job_id() const override { return inner_.job_id(); }
+  std::filesystem::path ResultPath(std::string_view name) override { return inner_.ResultPath(name); }
+  void Publish(v1::JobEvent event) override { inner_.Publish(std::move(event)); }
 
   std::optional<std::string> LoadCheckpoint() override;
   void SaveCheckpoint(std::int64_t step, std::string checkpoint,

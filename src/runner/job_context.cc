@@ -8,6 +8,7 @@ RunnerJobContext::RunnerJobContext(ActiveJob& job, std::filesystem::path folder,
                                    StreamOptions options)
     : job_(job), folder_(std::move(folder)), options_(options) {
   control_.cancel = &job_.cancel;
+  control_.emergency_stop = &job_.emergency_stop;
   control_.on_progress = [this](double fraction) { OnProgress(fraction); };
   control_.on_series = [this](const TimeSeries& series, std::size_t total_rows) {
     StreamTimeSeries(series, total_rows);
@@ -64,6 +65,8 @@ void RunnerJobContext::StreamTimeSeries(const TimeSeries& series, std::size_t to
   }
   if (!events.empty()) job_.Commit({}, std::move(events));
 }
+
+void RunnerJobContext::Publish(v1::JobEvent event) { job_.Commit({}, {std::move(event)}); }
 
 void RunnerJobContext::StreamParetoFront(const v1::ParetoFront& front) {
   v1::JobEvent event;

@@ -29,6 +29,9 @@ class RunnerJobContext final : public JobContext {
   void WriteResultFile(std::string_view name, const FileWriter& write) override;
   void SetSummary(const v1::Summary& summary) override;
   JobAttachment* attachment() override { return job_.attachment.get(); }
+  std::string job_id() const override { return job_.id(); }
+  std::filesystem::path ResultPath(std::string_view name) override { return folder_ / std::string(name); }
+  void Publish(v1::JobEvent event) override;
 
   const std::optional<v1::Summary>& summary() const { return summary_; }
   const std::filesystem::path& folder() const { return folder_; }

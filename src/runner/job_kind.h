@@ -7,6 +7,7 @@
 
 #include <map>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -50,6 +51,14 @@ class JobContext {
   // What the job was submitted with (JobRunner::Submit); null when nothing,
   // or after a restart (an attachment is never stored).
   virtual JobAttachment* attachment() { return nullptr; }
+  // The job's id ("" outside a runner).
+  virtual std::string job_id() const { return {}; }
+  // Where a result file the job writes itself, while it runs, goes
+  // (DATA/jobs/<id>/<name>); empty when the context keeps no folder.
+  virtual std::filesystem::path ResultPath(std::string_view name) { return {}; }
+  // Publishes a job event (a HIL session's telemetry); the runner numbers
+  // and stores it. May be called from any one thread at a time.
+  virtual void Publish(v1::JobEvent event) { (void)event; }
 
   // Resumable jobs (see checkpointing_context.h). The checkpoint this job
   // saved last, when it runs again after a server restart.

@@ -154,6 +154,19 @@ v1::Job JobRunner::Cancel(const std::string& id) {
   return *record;
 }
 
+v1::Job JobRunner::EmergencyStop(const std::string& id, const std::string& reason) {
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = running_.find(id); it != running_.end()) {
+      spdlog::warn("job {}: emergency stop{}{}", id, reason.empty() ? "" : ": ", reason);
+      it->second->emergency_stop = true;
+      it->second->cancel = true;
+      return it->second->record();
+    }
+  }
+  return Cancel(id);
+}
+
 void JobRunner::WorkerLoop() {
   for (;;) {
     std::shared_ptr<ActiveJob> job;

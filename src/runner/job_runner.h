@@ -61,6 +61,8 @@ class JobRunner {
   // Cancels a queued job at once, asks a running one to stop (it reaches
   // CANCELLED within a second); a finished job is returned unchanged.
   v1::Job Cancel(const std::string& id);
+  // As Cancel, with the run's emergency-stop flag set first (RunControl).
+  v1::Job EmergencyStop(const std::string& id, const std::string& reason);
 
   // Stops taking jobs and starting queued ones; waits up to `grace` for
   // running jobs, then interrupts the rest (INTERRUPTED, or QUEUED to resume

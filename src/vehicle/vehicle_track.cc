@@ -20,13 +20,26 @@ VehicleTrack::Channel VehicleTrack::SampleChannel(const TrackIrregularity& sourc
   Channel c;
   c.value = source.Sample(s0, kStep, n);
   for (double& v : c.value) v *= scale;
+  CentralSlopes(c);
+  return c;
+}
+
+void VehicleTrack::CentralSlopes(Channel& c) {
+  const std::size_t n = c.value.size();
   c.slope.assign(n, 0.0);
   for (std::size_t i = 1; i + 1 < n; ++i) c.slope[i] = (c.value[i + 1] - c.value[i - 1]) / (2 * kStep);
   if (n > 1) {
     c.slope[0] = (c.value[1] - c.value[0]) / kStep;
     c.slope[n - 1] = (c.value[n - 1] - c.value[n - 2]) / kStep;
   }
-  return c;
+}
+
+void VehicleTrack::ApplyEnvelope(const std::function<double(double)>& w) {
+  for (Channel* c : {&alignment_, &vertical_, &roll_}) {
+    if (c->empty()) continue;
+    for (std::size_t i = 0; i < c->value.size(); ++i) c->value[i] *= w(s0_ + static_cast<double>(i) * kStep);
+    CentralSlopes(*c);
+  }
 }
 
 void VehicleTrack::Read(const Channel& c, double s, double& value, double& slope) const {

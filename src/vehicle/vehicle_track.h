@@ -7,6 +7,7 @@
 // solver, and the slope gives the rates v dy_t/ds the creepages need.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -32,6 +33,9 @@ class VehicleTrack {
 
   // The track at distance s (inside [s_min, s_max]; clamped outside).
   TrackPoint At(double s) const;
+  // Multiplies every channel by w(s) (an excitation fade); the slopes are
+  // recomputed from the new values.
+  void ApplyEnvelope(const std::function<double(double)>& w);
 
  private:
   struct Channel {
@@ -40,6 +44,7 @@ class VehicleTrack {
     bool empty() const { return value.empty(); }
   };
   static Channel SampleChannel(const TrackIrregularity& source, double s0, std::size_t n, double scale);
+  static void CentralSlopes(Channel& c);
   void Read(const Channel& c, double s, double& value, double& slope) const;
   double s0_ = 0;
   std::size_t n_ = 0;

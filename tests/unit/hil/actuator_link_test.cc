@@ -123,7 +123,8 @@ TEST(LocalEmulatorLink, RefusalsNameTheirCode) {
     job.config.channels[0].force_limit_N = 4000;  // more than the rig's 3000
     std::string error;
     EXPECT_FALSE(link.Open(job, &error));
-    EXPECT_EQ(error, "channels[0]: the rig's limits are below the job's");
+    EXPECT_EQ(error.rfind("channels[0] (adapter channel 0): the rig declares force_max 3000 N", 0), 0u) << error;
+    EXPECT_NE(error.find("below the job's 4000 N"), std::string::npos) << error;
   }
   {
     LocalEmulatorLink link(Local());
