@@ -11,6 +11,7 @@ packages=(
   libpagmo-dev libboost-serialization-dev libboost-dev libtbb-dev
   libsqlite3-dev libcli11-dev liblapacke-dev
   python3 python3-grpcio python3-grpc-tools
+  python3-protobuf python3-pandas python3-pytest
 )
 
 missing=()

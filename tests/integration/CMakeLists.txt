@@ -34,3 +34,14 @@ target_compile_definitions(railstab_hil_integration_tests PRIVATE
 add_dependencies(railstab_hil_integration_tests railstab-actuator-emulator)
 gtest_discover_tests(railstab_hil_integration_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 120)
+
+# The Python client (client/python/, docs/python-client.md) against the real
+# server: pytest on Debian's interpreter with the package the build assembled
+# in <build>/python. Needs the targets railstab-server and railstab_python.
+if(TARGET railstab_python)
+  add_test(NAME python_client
+    COMMAND ${RAILSTAB_PYTHON} -m pytest -p no:cacheprovider -v
+            --rootdir ${CMAKE_CURRENT_SOURCE_DIR}/python ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;RAILSTAB_SERVER_BIN=$<TARGET_FILE:railstab-server>;RAILSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
