@@ -121,6 +121,10 @@ def test_cancel_stops_a_running_job(client):
         assert not (isinstance(event, railstab.StateChange) and event.terminal), event
         if isinstance(event, railstab.Progress) and event.fraction > 0:
             break
+    # Results exist only once the job has finished.
+    with pytest.raises(railstab.PreconditionError):
+        client.timeseries(job.id)
+    assert client.get(job.id).state == "RUNNING"
     cancelled = client.cancel(job.id)
     assert cancelled.id == job.id
     rest = list(watch)
