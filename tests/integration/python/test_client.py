@@ -232,7 +232,7 @@ def test_a_watch_resumes_across_a_server_restart(tmp_root):
     try:
         with railstab.Client(server.address, timeout=30, reconnect_timeout=60) as client:
             spec = {"name": "py resumed optimisation",
-                    "optimisation": {"case": {"duration": 20, "track": {"harmonics": 500}},
+                    "optimisation": {"case": {"duration": 60, "track": {"harmonics": 500}},
                                      "population": 16, "generations": 12, "seed": 5}}
             job = client.submit(spec)
             watch = client.watch(job.id)
@@ -248,8 +248,8 @@ def test_a_watch_resumes_across_a_server_restart(tmp_root):
             assert watch.state == "SUCCEEDED"
             generations = [e.generation for e in events if isinstance(e, railstab.ParetoFront)]
             assert generations == list(range(0, 13))
-            # The kill came while the job ran (11 generations were left): it went
-            # back to QUEUED once and resumed after its checkpoint.
+            # The kill came while the job ran (11 generations, about 1 s, were
+            # left): it went back to QUEUED once and resumed after its checkpoint.
             requeued = [e for e in events if isinstance(e, railstab.StateChange)
                         and e.state == "QUEUED" and e.sequence > 1]
             assert len(requeued) == 1 and "checkpoint" in requeued[0].message
