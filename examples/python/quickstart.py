@@ -18,7 +18,7 @@ import railstab
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--server", default=railstab.DEFAULT_ADDRESS, help="host:port of railstab-server")
 parser.add_argument("--plot", type=Path, help="write a figure of y_f and psi_f (needs matplotlib)")
-args = parser.parse_args()
+args, _ = parser.parse_known_args()  # a notebook kernel adds its own arguments
 
 SPEC = Path(__file__).resolve().parent.parent / "paper_table1_tau30.json"
 
