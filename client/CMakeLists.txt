@@ -5,13 +5,14 @@ add_library(railstab_client STATIC
   connection.cc
   health_check.cc
   job_client.cc
+  latency_check.cc
   output.cc
   progress_display.cc
   spec_file.cc)
 target_include_directories(railstab_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The CLI uses the conversion layer (spec files, JSON output) and the server
 # (embedded); it includes nothing of the runner or the kinds.
-target_link_libraries(railstab_client PUBLIC railstab_adapter railstab_service)
+target_link_libraries(railstab_client PUBLIC railstab_adapter railstab_hil railstab_service)
 
 add_executable(railstab main.cc)
 target_link_libraries(railstab PRIVATE railstab_client CLI11::CLI11)

@@ -201,6 +201,24 @@ int CancelCommand(const ConnectionOptions& options, const std::string& job_id, b
   return kExitOk;
 }
 
+int EmergencyStopCommand(const ConnectionOptions& options, const std::string& job_id,
+                         const std::string& reason, bool json) {
+  Connection connection = Connection::Open(options);
+  v1::EmergencyStopRequest request;
+  request.set_job_id(job_id);
+  request.set_reason(reason);
+  v1::Job job;
+  auto context = connection.Context();
+  Check(connection.stub().EmergencyStop(context.get(), request, &job));
+  if (json) {
+    std::printf("%s\n", OutcomeJson(job).c_str());
+  } else {
+    std::printf("%s\n", v1::IsTerminal(job.state()) ? v1::JobState_Name(job.state()).c_str()
+                                                      : "emergency stop sent");
+  }
+  return kExitOk;
+}
+
 int ListCommand(const ConnectionOptions& options, const std::vector<std::string>& states,
                 const std::vector<std::string>& kinds, bool json) {
   Connection connection = Connection::Open(options);

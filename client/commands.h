@@ -43,6 +43,9 @@ int ListCommand(const ConnectionOptions& connection, const std::vector<std::stri
 int FetchCommand(const ConnectionOptions& connection, const std::string& job_id,
                  const std::filesystem::path& out);
 int HealthCommand(const ConnectionOptions& connection, double timeout_s);
+// EmergencyStop: a HIL session goes to its safe state at once.
+int EmergencyStopCommand(const ConnectionOptions& connection, const std::string& job_id,
+                         const std::string& reason, bool json);
 
 // Maps an exception to a message on stderr and an exit code.
 int ReportError(std::exception_ptr error);

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "commands.h"
+#include "latency_check.h"
 
 namespace {
 
@@ -81,6 +82,28 @@ int main(int argc, char** argv) {
   fetch_cmd->add_option("--out", out, "folder for the files")->required();
   AddConnection(fetch_cmd, connection, true);
 
+  std::string reason;
+  auto* estop_cmd = app.add_subcommand("estop", "emergency stop: a HIL session goes to its safe state at once");
+  estop_cmd->add_option("id", job_id, "job id")->required();
+  estop_cmd->add_option("--reason", reason, "recorded with the stop");
+  AddConnection(estop_cmd, connection, true);
+  estop_cmd->add_flag("--json", json, "print one JSON object on stdout");
+
+  LatencyCheckOptions latency;
+  auto* hil_cmd = app.add_subcommand("hil", "hardware-in-the-loop tools");
+  hil_cmd->require_subcommand(1);
+  auto* latency_cmd = hil_cmd->add_subcommand(
+      "latency-check", "the real-time loop with no plant: its lateness histogram on this machine");
+  latency_cmd->add_option("--duration", latency.duration, "seconds")->capture_default_str();
+  latency_cmd->add_option("--period", latency.period, "seconds per cycle")->capture_default_str();
+  latency_cmd->add_option("--cpu", latency.cpu, "core of the loop (-1: the last)")->capture_default_str();
+  latency_cmd->add_option("--fifo", latency.fifo, "try SCHED_FIFO (true/false)")->capture_default_str();
+  latency_cmd->add_option("--priority", latency.priority, "SCHED_FIFO priority")->capture_default_str()
+      ->check(CLI::Range(1, 99));
+  latency_cmd->add_option("--spin-us", latency.spin_us, "busy-wait before each target, us")->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  latency_cmd->add_flag("--json", latency.json, "print one JSON object on stdout");
+
   double timeout_s = 3;
   auto* health_cmd = app.add_subcommand("health", "check the server's gRPC health (exit 0: SERVING)");
   AddConnection(health_cmd, connection, true);
@@ -90,6 +113,7 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::from_str(log_level));
 
   if (!*run_cmd && connection.server.empty()) connection.server = "127.0.0.1:50051";
+  if (*latency_cmd) return LatencyCheckCommand(latency);
   try {
     if (*run_cmd) code = Run(connection, run);
     if (*submit_cmd) code = SubmitCommand(connection, spec, json);
@@ -99,6 +123,7 @@ int main(int argc, char** argv) {
     if (*list_cmd) code = ListCommand(connection, states, kinds, json);
     if (*fetch_cmd) code = FetchCommand(connection, job_id, out);
     if (*health_cmd) code = HealthCommand(connection, timeout_s);
+    if (*estop_cmd) code = EmergencyStopCommand(connection, job_id, reason, json);
   } catch (...) {
     code = ReportError(std::current_exception());
   }

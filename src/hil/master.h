@@ -122,7 +122,8 @@ class Master {
         const Error& e = std::get<Error>(body);
         adapter_error_ = e.code;
         if (phase_ != MasterPhase::kBye && phase_ != MasterPhase::kDone)
-          Fail("adapter ERROR 0x%04X", static_cast<unsigned>(e.code));
+          Fail("adapter ERROR 0x%04X %s: %.*s", static_cast<unsigned>(e.code), ErrorCodeName(e.code),
+               static_cast<int>(e.text_len), e.text.data());
         break;
       }
       default: break;

@@ -290,6 +290,25 @@ inline const char* StateName(State s) {
   return "UNKNOWN";
 }
 
+inline const char* ErrorCodeName(ErrorCode c) {
+  switch (c) {
+    case ErrorCode::kNone: return "NONE";
+    case ErrorCode::kHeartbeatMissed: return "HEARTBEAT_MISSED";
+    case ErrorCode::kPduNotAllowedInThisState: return "PDU_NOT_ALLOWED_IN_THIS_STATE";
+    case ErrorCode::kInvalidLength: return "INVALID_LENGTH";
+    case ErrorCode::kInvalidMajorVersion: return "INVALID_MAJOR_VERSION";
+    case ErrorCode::kInvalidPayload: return "INVALID_PAYLOAD";
+    case ErrorCode::kInvalidSequenceId: return "INVALID_SEQUENCE_ID";
+    case ErrorCode::kLimitTrip: return "LIMIT_TRIP";
+    case ErrorCode::kWatchdog: return "WATCHDOG";
+    case ErrorCode::kHwEstop: return "HW_ESTOP";
+    case ErrorCode::kRigIdMismatch: return "RIG_ID_MISMATCH";
+    case ErrorCode::kNotReady: return "NOT_READY";
+    case ErrorCode::kConfigUnsupported: return "CONFIG_UNSUPPORTED";
+  }
+  return "UNKNOWN";
+}
+
 inline const char* PduName(PduType t) {
   switch (t) {
     case PduType::kHello: return "HELLO";

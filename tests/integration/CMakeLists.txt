@@ -13,14 +13,16 @@ add_executable(railstab_integration_tests
   service_optimisation_cli_test.cc
   service_loop_bounds_test.cc
   service_interruption_test.cc
-  service_actuator_test.cc)
+  service_actuator_test.cc
+  hil_session_test.cc)
 target_link_libraries(railstab_integration_tests PRIVATE
-  railstab_client GTest::gtest GTest::gtest_main)
+  railstab_client railstab_hil GTest::gtest GTest::gtest_main)
 target_compile_definitions(railstab_integration_tests PRIVATE
   RAILSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RAILSTAB_SERVER_BIN="$<TARGET_FILE:railstab-server>"
-  RAILSTAB_CLI_BIN="$<TARGET_FILE:railstab>")
-add_dependencies(railstab_integration_tests railstab-server railstab)
+  RAILSTAB_CLI_BIN="$<TARGET_FILE:railstab>"
+  RAILSTAB_EMULATOR_BIN="$<TARGET_FILE:railstab-actuator-emulator>")
+add_dependencies(railstab_integration_tests railstab-server railstab railstab-actuator-emulator)
 gtest_discover_tests(railstab_integration_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 120)
 

@@ -13,9 +13,7 @@
 #include <fmt/format.h>
 
 namespace railstab::testing {
-namespace {
 
-// fork + exec with stdout/stderr to files; returns the child's pid.
 pid_t Spawn(const std::string& binary, const std::vector<std::string>& args,
             const std::filesystem::path& out, const std::filesystem::path& err) {
   std::vector<std::string> argv_storage{binary};
@@ -32,6 +30,8 @@ pid_t Spawn(const std::string& binary, const std::vector<std::string>& args,
   }
   return pid;
 }
+
+namespace {
 
 // Waits for the child; -1 on timeout.
 int WaitExit(pid_t pid, std::chrono::milliseconds timeout) {

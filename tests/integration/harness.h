@@ -20,6 +20,9 @@ std::filesystem::path ExamplePath(const std::string& name);
 std::filesystem::path MakeTempDir(const std::string& tag);
 void WriteText(const std::filesystem::path& path, const std::string& text);
 std::string ReadText(const std::filesystem::path& path);
+// fork + exec with stdout/stderr to files; returns the child's pid.
+pid_t Spawn(const std::string& binary, const std::vector<std::string>& args, const std::filesystem::path& out,
+            const std::filesystem::path& err);
 
 class ServerProcess {
  public:

@@ -37,7 +37,7 @@ struct CycleRecord {
   std::int64_t target_ns = 0;  // T_k
   std::int64_t wake_ns = 0;    // W_k
   std::int64_t done_ns = 0;    // D_k
-  std::int64_t send_ns = 0;    // this cycle's CMD left (0: none sent)
+  std::int64_t send_ns = 0;    // this cycle's CMD left (0: none sent); in the fault cycle, its zero CMD
   std::uint8_t overrun = 0;    // D_k > T_{k+1}
   std::uint8_t state = 0;      // CycleState
   std::uint8_t rx_flags = 0;

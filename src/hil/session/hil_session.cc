@@ -168,6 +168,7 @@ class RtLoop {
       io_.link->SafeState(k);
       ++stops_sent_;
     }
+    safe_sent_ns_ = MonotonicNowNs();
   }
 
   void StartRampOut(std::uint64_t k, StopKind kind) {
@@ -183,8 +184,10 @@ class RtLoop {
     if (safe_) return 0;
     double f = ramp_in_cycles_ > 0 ? RaisedCosine(static_cast<double>(k) / ramp_in_cycles_) : 1.0;
     if (ramping_) {
-      f *= ramp_cycles_ > 0 ? 1 - RaisedCosine(static_cast<double>(k - ramp_from_) / static_cast<double>(ramp_cycles_))
-                            : 0.0;
+      // Zero in the last ramp-out cycle.
+      f *= ramp_cycles_ > 0
+               ? 1 - RaisedCosine(static_cast<double>(k + 1 - ramp_from_) / static_cast<double>(ramp_cycles_))
+               : 0.0;
     }
     return f;
   }
@@ -251,7 +254,8 @@ class RtLoop {
     }
     if (k % ratio_window_ == 0) malformed_mark_ = lc.rx_malformed;
     if (io_.link->master().phase() == MasterPhase::kFailed && !safe_) {
-      Fault(k, StopKind::kFault, "adapter: %s", io_.link->master().failure());
+      Fault(k, StopKind::kFault, "adapter_error: %s (cycle %llu)", io_.link->master().failure(),
+            static_cast<unsigned long long>(k));
     }
     if (fresh) {
       r.rx_flags |= kRxFresh;
@@ -459,6 +463,8 @@ class RtLoop {
           Fault(k, StopKind::kFault, "overrun: %zu overruns in the last 1 s (limit ratio %g)", window_count,
                 c_.overruns.max_ratio);
       }
+      // The fault cycle records when its zero CMD left.
+      if (safe_ && k == safe_k_) r.send_ns = safe_sent_ns_;
       ring_.Push(r);
       ++ran_;
       if (safe_) {
@@ -527,7 +533,7 @@ class RtLoop {
   std::uint64_t ramp_from_ = 0;
   int stops_sent_ = 0;
   std::uint64_t safe_k_ = 0;
-  std::int64_t safe_since_ns_ = 0;
+  std::int64_t safe_since_ns_ = 0, safe_sent_ns_ = 0;
 };
 
 MasterSetup MakeMasterSetup(const SessionConfig& c, const SessionIo& io) {

@@ -170,6 +170,13 @@ void LogHistogram::Add(std::int64_t ns) {
   if (ns > max_ns_) max_ns_ = ns;
 }
 
+double LogHistogram::FractionBelowUs(double us) const {
+  if (count_ == 0) return 0;
+  std::uint64_t n = 0;
+  for (std::size_t i = 0; i < bins_.size() && UpperEdgeUs(static_cast<int>(i)) <= us + 1e-9; ++i) n += bins_[i];
+  return static_cast<double>(n) / static_cast<double>(count_);
+}
+
 void LogHistogram::Merge(const LogHistogram& other) {
   for (std::size_t i = 0; i < bins_.size(); ++i) bins_[i] += other.bins_[i];
   count_ += other.count_;

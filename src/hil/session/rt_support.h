@@ -75,6 +75,8 @@ class LogHistogram {
   // maximum for q = 1; 0 when empty.
   double QuantileUs(double q) const;
   void Merge(const LogHistogram& other);
+  // Share of the samples in bins whose upper edge is at most `us`.
+  double FractionBelowUs(double us) const;
 
  private:
   static int Bin(std::int64_t ns);

@@ -1,0 +1,458 @@
+// hil_session against railstab-actuator-emulator on loopback, through the
+// real server (docs/hil.md, "Tests"): the test plan's T3 and T5-T13 except
+// T4 (a benchmark, bench/hil_latency.sh) and T11 (the delay identification
+// tests). Rigs come from a --hil-rigs file written here: EMULATOR rigs the
+// server spawns, and UDP rigs pointing at an emulator this test starts (so
+// that it can kill, stop or read it). Every wait is on a job event or state;
+// the timeouts are failure guards. Time bounds are checked on the session's
+// own cycle records (CLOCK_MONOTONIC), with the slack stated at each check.
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+
+#include "harness.h"
+#include "hil/session/cycle_record.h"
+#include "test_util.h"
+
+namespace railstab::testing {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+// An emulator this test owns, for UDP rigs.
+class Emulator {
+ public:
+  Emulator(const fs::path& dir, std::vector<std::string> args) : dir_(dir) {
+    fs::create_directories(dir);
+    const fs::path port_file = dir / "port";
+    // Ideal actuators: the link and the safety logic are under test here.
+    std::vector<std::string> all = {"--listen", "127.0.0.1:0", "--port-file", port_file.string(), "--rig-id",
+                                    "bogie-rig-1", "--log-level", "debug", "--actuator", "ideal"};
+    all.insert(all.end(), args.begin(), args.end());
+    pid_ = Spawn(RAILSTAB_EMULATOR_BIN, all, dir / "emulator.out", dir / "emulator.log");
+    EXPECT_TRUE(WaitUntil([&] {
+      std::ifstream in(port_file);
+      return static_cast<bool>(in >> port_) && port_ > 0;
+    }, 20s)) << "the emulator did not start";
+  }
+  ~Emulator() { Kill(); }
+  int port() const { return port_; }
+  void Signal(int sig) { ::kill(pid_, sig); }
+  void Kill() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+  std::string Log() const { return ReadText(dir_ / "emulator.log"); }
+
+ private:
+  fs::path dir_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+};
+
+std::string RigsJson(int udp_port, const std::string& lockstep_extra = "") {
+  return fmt::format(R"({{"rigs": [
+    {{"id": "emu", "kind": "EMULATOR", "emulator_args": ["--channels", "2", "--actuator", "ideal", "--delay-cmd", "0.001",
+      "--delay-meas", "0.001", "--jitter", "0"],
+      "limits": {{"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025}}}},
+    {{"id": "lockstep", "kind": "EMULATOR", "emulator_args": ["--channels", "2", "--lockstep", "--actuator", "ideal",
+      "--noise-N", "0", "--coil-limit", "1e6", "--delay-cmd", "0.015", "--delay-meas", "0.015"{}],
+      "limits": {{"force_max": 1e6, "rate_max": 1e9}}}},
+    {{"id": "bogie-rig-1", "kind": "UDP", "endpoint": "127.0.0.1:{}", "require_fifo": false,
+      "limits": {{"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025}},
+      "watchdog": {{"meas_timeout_cycles": 50, "adapter_watchdog_cycles": 20}}}}]}})",
+                     lockstep_extra, udp_port);
+}
+
+// The paper's Table 1 gains.
+const char* kController = R"("controller": {"lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}})";
+
+// Overrun rules for a shared 2-core machine, where a wake can be
+// milliseconds late: generous, so that only the tests about them fault.
+const char* kTolerantOverruns = R"("overruns": {"max_lag_periods": 200, "max_consecutive": 200, "max_ratio": 0.5})";
+
+std::string Session(const std::string& rig, double duration, const std::string& extra,
+                    const std::string& overruns = kTolerantOverruns) {
+  return fmt::format(R"({{"name": "hil", "hil_session": {{"rig": "{}", "plant": "LINEAR_BOGIE",
+      "bogie": {{"preset": "paper"}}, "speed": 100, "duration": {}, "ramp_in": 0.2, "ramp_out": 0.2,
+      "dry_run": 0.2, "track": {{"seed": 1}}, {}, {},
+      "channels": [{{"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0}},
+                   {{"position": "B1_REAR", "mode": "HARDWARE", "adapter_channel": 1}}]{}}}}})",
+                     rig, duration, kController, overruns, extra);
+}
+
+google::protobuf::Struct ReadJson(const fs::path& path) {
+  google::protobuf::Struct s;
+  const auto status = google::protobuf::util::JsonStringToMessage(ReadText(path), &s);
+  EXPECT_TRUE(status.ok()) << path << ": " << status.message();
+  return s;
+}
+
+double Number(const google::protobuf::Struct& s, const std::string& key) {
+  auto it = s.fields().find(key);
+  if (it == s.fields().end()) {
+    ADD_FAILURE() << "no summary key " << key;
+    return std::nan("");
+  }
+  return it->second.number_value();
+}
+
+std::string Text(const google::protobuf::Struct& s, const std::string& key) {
+  auto it = s.fields().find(key);
+  return it == s.fields().end() ? std::string() : it->second.string_value();
+}
+
+class HilSessionTest : public ::testing::Test {
+ protected:
+  void StartServer(int udp_port = 1, const std::string& lockstep_extra = "") {
+    dir_ = MakeTempDir("hil-session");
+    WriteText(dir_ / "rigs.json", RigsJson(udp_port, lockstep_extra));
+    server_.emplace(dir_ / "data", std::vector<std::string>{"--hil-rigs", (dir_ / "rigs.json").string(),
+                                                            "--emulator", RAILSTAB_EMULATOR_BIN});
+  }
+  fs::path JobDir(const std::string& id) const { return dir_ / "data" / "jobs" / id; }
+  std::vector<hil::CycleRecord> Records(const std::string& id, std::size_t* partial = nullptr) const {
+    return hil::ReadCycleRecords((JobDir(id) / "cycles.bin").string(), partial);
+  }
+  // Runs a spec to its end; the terminal state and message.
+  v1::JobState Run(const std::string& spec, std::string* id, std::string* message = nullptr,
+                   std::vector<v1::JobEvent>* events = nullptr) {
+    auto connection = server_->Connect();
+    *id = SubmitJson(connection, spec).id();
+    std::vector<v1::JobEvent> seen;
+    const v1::JobState state = WaitForTerminalState(connection, *id, 120s, &seen);
+    if (message && !seen.empty()) *message = seen.back().state_change().message();
+    if (events) *events = seen;
+    return state;
+  }
+
+  fs::path dir_;
+  std::optional<ServerProcess> server_;
+};
+
+// T3: LOCKSTEP, ideal emulated actuators, 15 + 15 cycles of link delay: the
+// session is the offline linear_simulation with a 30 ms delay.
+TEST_F(HilSessionTest, LockstepSessionEqualsTheOfflineRunWithTheSameDelay) {
+  StartServer();
+  const std::string session = R"({"name": "T3", "hil_session": {"rig": "lockstep", "plant": "LINEAR_BOGIE",
+      "pace": "LOCKSTEP", "bogie": {"preset": "paper"}, "speed": 100, "duration": 4, "ramp_in": 0, "ramp_out": 0,
+      "track": {"seed": 3},
+      "controller": {"lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}},
+      "channels": [{"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
+                   {"position": "B1_REAR", "mode": "HARDWARE", "adapter_channel": 1}]}})";
+  const std::string offline = R"({"name": "T3 offline", "linear_simulation": {"bogie": {"preset": "paper"},
+      "speed": 100, "duration": 4, "sample_time": 0.001, "track": {"seed": 3},
+      "controller": {"lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}, "delay": 0.03}}})";
+  std::string hil_id, offline_id, message;
+  ASSERT_EQ(Run(session, &hil_id, &message), v1::SUCCEEDED) << message;
+  ASSERT_EQ(Run(offline, &offline_id, &message), v1::SUCCEEDED) << message;
+  const auto a = ReadJson(JobDir(hil_id) / "summary.json");
+  const auto b = ReadJson(JobDir(offline_id) / "summary.json");
+  EXPECT_GT(Number(b, "y_s"), 1e-4);  // not a trivially quiet case
+  EXPECT_NEAR(Number(a, "y_s"), Number(b, "y_s"), 1e-9 * Number(b, "y_s"));
+  EXPECT_NEAR(Number(a, "phi_s"), Number(b, "phi_s"), 1e-9 * Number(b, "phi_s"));
+  EXPECT_EQ(Number(a, "meas_age_cycles_max"), 30);
+  // The record file: one 296-byte record per cycle, as its schema says.
+  std::size_t partial = 1;
+  const auto records = Records(hil_id, &partial);
+  EXPECT_EQ(partial, 0u);
+  EXPECT_EQ(records.size(), 4001u);
+  EXPECT_EQ(records.back().k, 4000u);
+  const auto schema = ReadJson(JobDir(hil_id) / "cycles.schema.json");
+  EXPECT_EQ(Number(schema, "record_size"), sizeof(hil::CycleRecord));
+  // The force on the model at cycle k is the demand of cycle k - 30.
+  for (std::size_t k = 30; k < records.size(); k += 97) {
+    EXPECT_DOUBLE_EQ(records[k].position[0].f_applied, records[k - 30].position[0].f_c) << k;
+  }
+}
+
+// T5: the emulator killed mid-run. The session faults adapter_timeout after
+// meas_timeout_cycles (50 here, the rig's) without a MEAS, sends its zero
+// CMD in that cycle, and keeps every record.
+TEST_F(HilSessionTest, KilledEmulatorFaultsWithAdapterTimeoutAndKeepsTheRecords) {
+  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"});
+  StartServer(emulator.port());
+  auto connection = server_->Connect();
+  const std::string id = SubmitJson(connection, Session("bogie-rig-1", 30, "")).id();
+  ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) {
+    return e.has_hil_timing() && e.hil_timing().t() >= 1.0;
+  }, 60s)) << "the session did not run for 1 s: " << client::GetJob(connection, id).message();
+  emulator.Kill();
+  std::vector<v1::JobEvent> events;
+  ASSERT_EQ(WaitForTerminalState(connection, id, 60s, &events), v1::FAILED);
+  const std::string message = events.back().state_change().message();
+  EXPECT_EQ(message.rfind("adapter_timeout: no MEAS for 50 cycles (50.0 ms) after cycle ", 0), 0u) << message;
+  EXPECT_TRUE(std::any_of(events.begin(), events.end(), [](const v1::JobEvent& e) { return e.has_hil_fault(); }));
+  const auto records = Records(id);
+  ASSERT_FALSE(records.empty());
+  std::size_t last_fresh = 0, first_safe = records.size();
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    if (records[i].state == static_cast<std::uint8_t>(hil::CycleState::kSafe)) {
+      first_safe = i;
+      break;
+    }
+    if (records[i].rx_flags & hil::kRxFresh) last_fresh = i;
+  }
+  ASSERT_LT(first_safe, records.size());
+  // The fault in the 50th cycle without a MEAS; its zero CMD within that
+  // cycle: (50 + 2) P of the last MEAS, plus 5 ms for a loaded machine.
+  EXPECT_EQ(records[first_safe].k - records[last_fresh].k, 50u);
+  ASSERT_GT(records[first_safe].send_ns, 0);
+  EXPECT_LE(records[first_safe].send_ns - records[last_fresh].wake_ns, 52'000'000 + 5'000'000);
+  // Files complete: the summary, the time series to the last record.
+  const auto summary = ReadJson(JobDir(id) / "summary.json");
+  EXPECT_EQ(Text(summary, "stop_kind"), "FAULT");
+  EXPECT_EQ(Number(summary, "cycles"), static_cast<double>(records.size()));
+  EXPECT_TRUE(fs::exists(JobDir(id) / "timeseries.csv"));
+}
+
+// T6: the emulator stopped for 0.5 s: the watchdog faults; the stale burst
+// that arrives after SIGCONT is never applied (the session is SAFE).
+TEST_F(HilSessionTest, StoppedEmulatorFaultsAndItsStaleBurstIsNeverApplied) {
+  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"});
+  StartServer(emulator.port());
+  auto connection = server_->Connect();
+  const std::string id = SubmitJson(connection, Session("bogie-rig-1", 30, "")).id();
+  ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) {
+    return e.has_hil_timing() && e.hil_timing().t() >= 1.0;
+  }, 60s));
+  emulator.Signal(SIGSTOP);
+  std::vector<v1::JobEvent> events;
+  ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) { return e.has_hil_fault(); }, 60s, &events));
+  emulator.Signal(SIGCONT);
+  ASSERT_EQ(WaitForTerminalState(connection, id, 60s, &events), v1::FAILED);
+  EXPECT_NE(events.back().state_change().message().find("adapter_timeout"), std::string::npos);
+  const auto records = Records(id);
+  bool safe = false;
+  for (const auto& r : records) {
+    safe = safe || r.state == static_cast<std::uint8_t>(hil::CycleState::kSafe);
+    if (!safe) continue;
+    EXPECT_EQ(r.position[0].f_applied, 0.0) << "cycle " << r.k;
+    EXPECT_EQ(r.position[1].f_applied, 0.0) << "cycle " << r.k;
+  }
+  EXPECT_TRUE(safe);
+}
+
+// T7: 1 % loss, 0.1 % duplicates and reorders, 2 ms jitter: the session
+// completes and its receive counters equal what the emulator injected.
+TEST_F(HilSessionTest, LossyLinkCompletesAndCountersEqualTheEmulatorsInjections) {
+  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.005", "--delay-meas", "0.005",
+                                             "--jitter", "0.002", "--loss", "0.01", "--dup", "0.001", "--reorder",
+                                             "0.001", "--seed", "7"});
+  StartServer(emulator.port());
+  std::string id, message;
+  ASSERT_EQ(Run(Session("bogie-rig-1", 8, R"(, "watchdog": {"meas_timeout_cycles": 50, "max_meas_age": 50})"),
+                &id, &message),
+            v1::SUCCEEDED)
+      << message;
+  const auto s = ReadJson(JobDir(id) / "summary.json");
+  EXPECT_GT(Number(s, "adapter_injected_drops"), 20);
+  EXPECT_EQ(Number(s, "rx_lost"), Number(s, "adapter_injected_drops"));
+  EXPECT_EQ(Number(s, "rx_duplicate"), Number(s, "adapter_injected_dups"));
+  EXPECT_EQ(Number(s, "rx_reordered"), Number(s, "adapter_injected_reorders"));
+  EXPECT_EQ(Number(s, "rx_late"), 0);
+}
+
+// T8: Cancel ramps out (the ramp-out cycles are recorded) and ends CANCELLED;
+// an emergency stop skips the ramp: its zero CMD leaves in the first cycle
+// after the flag (median under 5 ms of the RPC, every trial under 50 ms on a
+// loaded machine), and the job is CANCELLED with stop_kind EMERGENCY.
+TEST_F(HilSessionTest, CancelRampsOutAndEmergencyStopGoesSafeAtOnce) {
+  StartServer();
+  auto connection = server_->Connect();
+  {
+    const std::string id = SubmitJson(connection, Session("emu", 60, "")).id();
+    ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) {
+      return e.has_hil_timing() && e.hil_timing().t() >= 0.5;
+    }, 60s));
+    client::CancelJob(connection, id);
+    ASSERT_EQ(WaitForTerminalState(connection, id, 60s), v1::CANCELLED);
+    const auto records = Records(id);
+    const auto ramp = std::count_if(records.begin(), records.end(), [](const hil::CycleRecord& r) {
+      return r.state == static_cast<std::uint8_t>(hil::CycleState::kRampOut);
+    });
+    EXPECT_EQ(ramp, 200);  // ramp_out 0.2 s
+    EXPECT_EQ(records.back().position[0].f_c, 0.0);
+    const auto s = ReadJson(JobDir(id) / "summary.json");
+    EXPECT_EQ(Text(s, "stop_kind"), "CANCEL");
+  }
+  std::vector<double> latency_ms;
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::string id = SubmitJson(connection, Session("emu", 60, "")).id();
+    ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) {
+      return e.has_hil_state() && e.hil_state().state() == "RUNNING";
+    }, 60s));
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    const std::int64_t before = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+    v1::EmergencyStopRequest request;
+    request.set_job_id(id);
+    request.set_reason("test");
+    v1::Job job;
+    auto context = connection.Context();
+    ASSERT_TRUE(connection.stub().EmergencyStop(context.get(), request, &job).ok());
+    ASSERT_EQ(WaitForTerminalState(connection, id, 60s), v1::CANCELLED);
+    const auto records = Records(id);
+    auto safe = std::find_if(records.begin(), records.end(), [](const hil::CycleRecord& r) {
+      return r.state == static_cast<std::uint8_t>(hil::CycleState::kSafe);
+    });
+    ASSERT_NE(safe, records.end());
+    ASSERT_GT(safe->send_ns, 0);
+    latency_ms.push_back((safe->send_ns - before) * 1e-6);
+    const auto s = ReadJson(JobDir(id) / "summary.json");
+    EXPECT_EQ(Text(s, "stop_kind"), "EMERGENCY");
+    EXPECT_EQ(std::count_if(records.begin(), records.end(), [](const hil::CycleRecord& r) {
+      return r.state == static_cast<std::uint8_t>(hil::CycleState::kRampOut);
+    }), 0);
+  }
+  std::sort(latency_ms.begin(), latency_ms.end());
+  EXPECT_LT(latency_ms[latency_ms.size() / 2], 5.0);
+  EXPECT_LT(latency_ms.back(), 50.0);
+  std::printf("E-stop to zero CMD over %zu trials: median %.2f ms, max %.2f ms\n", latency_ms.size(),
+              latency_ms[latency_ms.size() / 2], latency_ms.back());
+}
+
+// T9: demands over the job's force limit are clamped and counted; an
+// injected stroke trip faults within 2 cycles of its MEAS.
+TEST_F(HilSessionTest, LimitsClampDemandsAndAStrokeTripFaultsWithinTwoCycles) {
+  StartServer();
+  {
+    std::string id, message;
+    ASSERT_EQ(Run(Session("emu", 2, R"(, "limits": {"force_max": 150})"), &id, &message), v1::SUCCEEDED) << message;
+    const auto s = ReadJson(JobDir(id) / "summary.json");
+    EXPECT_GT(Number(s, "force_clamps"), 0);
+    for (const auto& r : Records(id)) {
+      EXPECT_LE(std::abs(r.position[0].f_c), 150.0);
+      EXPECT_LE(std::abs(r.position[1].f_c), 150.0);
+    }
+  }
+  {
+    std::string id, message;
+    ASSERT_EQ(Run(Session("emu", 30, R"(, "emulator": {"args": ["--fault-at", "0.5s:stroke-trip"]})"), &id,
+                  &message),
+              v1::FAILED);
+    // The emulator trips, goes SAFE and sends ERROR 0x5001 in place of its
+    // next MEAS: the session faults within 2 cycles of its last MEAS.
+    EXPECT_NE(message.find("adapter ERROR 0x5001 LIMIT_TRIP"), std::string::npos) << message;
+    const auto records = Records(id);
+    std::size_t last_fresh = 0, safe = records.size();
+    for (std::size_t i = 0; i < records.size() && safe == records.size(); ++i) {
+      if (records[i].state == static_cast<std::uint8_t>(hil::CycleState::kSafe)) safe = i;
+      else if (records[i].rx_flags & hil::kRxFresh) last_fresh = i;
+    }
+    ASSERT_LT(safe, records.size());
+    EXPECT_GE(records[safe].t, 0.5);
+    EXPECT_LE(records[safe].k - records[last_fresh].k, 2u);
+  }
+}
+
+// T10: an adapter that cannot become ready: FAILED NOT_READY, and the
+// emulator never saw a START.
+TEST_F(HilSessionTest, NotReadyAdapterFailsTheSessionWithoutStart) {
+  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--not-ready"});
+  StartServer(emulator.port());
+  std::string id, message;
+  ASSERT_EQ(Run(Session("bogie-rig-1", 5, ""), &id, &message), v1::FAILED);
+  EXPECT_NE(message.find("NOT_READY"), std::string::npos) << message;
+  EXPECT_EQ(emulator.Log().find("START accepted"), std::string::npos);
+}
+
+// T12: a 3.5 ms stall in one cycle at 1 kHz: three consecutive overruns;
+// limit 3 faults naming them, limit 5 lets the run end with every cycle.
+TEST_F(HilSessionTest, InjectedStallGivesThreeConsecutiveOverruns) {
+  StartServer();
+  const std::string stall = R"(, "fault_injection": {"stall_at": 0.5, "stall": 0.0035})";
+  {
+    std::string id, message;
+    ASSERT_EQ(Run(Session("emu", 2, stall, R"("overruns": {"max_lag_periods": 10, "max_consecutive": 3})"), &id,
+                  &message),
+              v1::FAILED);
+    EXPECT_NE(message.find("3 consecutive overruns (limit 3)"), std::string::npos) << message;
+  }
+  {
+    std::string id, message;
+    ASSERT_EQ(Run(Session("emu", 2, stall, R"("overruns": {"max_lag_periods": 10, "max_consecutive": 5})"), &id,
+                  &message),
+              v1::SUCCEEDED)
+        << message;
+    const auto s = ReadJson(JobDir(id) / "summary.json");
+    EXPECT_GE(Number(s, "max_consecutive_overruns"), 3);
+    EXPECT_DOUBLE_EQ(Number(s, "model_time_s"), Number(s, "cycles") * 0.001);
+    // Cycles never skipped: every k from 0 to the last.
+    const auto records = Records(id);
+    for (std::size_t i = 0; i < records.size(); ++i) ASSERT_EQ(records[i].k, i);
+  }
+}
+
+// T13: the server killed mid-session: after a restart the job is
+// INTERRUPTED, cycles.bin is readable to its last flush, and the emulator
+// went to SAFE on its own watchdog.
+TEST_F(HilSessionTest, KilledServerLeavesTheJobInterruptedAndTheEmulatorSafe) {
+  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"});
+  StartServer(emulator.port());
+  std::string id;
+  {
+    auto connection = server_->Connect();
+    id = SubmitJson(connection, Session("bogie-rig-1", 60, "")).id();
+    ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) {
+      return e.has_hil_timing() && e.hil_timing().t() >= 1.0;
+    }, 60s));
+  }
+  server_->Kill();
+  ASSERT_TRUE(WaitUntil([&] { return emulator.Log().find("SAFE") != std::string::npos; }, 20s))
+      << emulator.Log();
+  std::size_t partial = 0;
+  const auto records = Records(id, &partial);
+  EXPECT_GE(records.size(), 900u);  // flushed every 100 ms: at least 1 s of cycles
+  for (std::size_t i = 0; i < records.size(); ++i) ASSERT_EQ(records[i].k, i);
+  server_.emplace(dir_ / "data", std::vector<std::string>{"--hil-rigs", (dir_ / "rigs.json").string()});
+  auto connection = server_->Connect();
+  EXPECT_EQ(client::GetJob(connection, id).state(), v1::INTERRUPTED);
+}
+
+// Bad input before any datagram: an unknown rig, limits beyond the rig's,
+// an adaptive solver, a position mapped twice.
+TEST_F(HilSessionTest, BadSessionSpecsAreRefusedNamingTheField) {
+  StartServer();
+  auto connection = server_->Connect();
+  auto refused = [&](const std::string& spec) {
+    try {
+      SubmitJson(connection, spec);
+    } catch (const client::RpcError& e) {
+      EXPECT_EQ(e.code, grpc::StatusCode::INVALID_ARGUMENT) << e.what();
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "accepted: " << spec;
+    return std::string();
+  };
+  EXPECT_NE(refused(Session("nope", 5, "")).find("hil_session.rig 'nope' is not a rig of this server"),
+            std::string::npos);
+  EXPECT_NE(refused(Session("emu", 5, R"(, "limits": {"force_max": 5000})"))
+                .find("hil_session.limits.force_max 5000 N exceeds the rig's 3000 N"),
+            std::string::npos);
+  EXPECT_NE(refused(Session("emu", 5, R"(, "solver": "CVODE")")).find("hil_session.solver must be fixed-step"),
+            std::string::npos);
+  const std::string twice = R"({"hil_session": {"rig": "emu", "channels": [
+      {"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
+      {"position": "B1_FRONT", "mode": "IDEAL_DELAYED", "delay": 0.03}]}})";
+  EXPECT_NE(refused(twice).find("hil_session.channels[1].position B1_FRONT is mapped twice"), std::string::npos);
+  const std::string channel_twice = R"({"hil_session": {"rig": "emu", "channels": [
+      {"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
+      {"position": "B1_REAR", "mode": "HARDWARE", "adapter_channel": 0}]}})";
+  EXPECT_NE(refused(channel_twice).find("adapter_channel 0 is mapped twice"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace railstab::testing
