@@ -34,11 +34,12 @@ namespace {
 
 constexpr std::int64_t kNs = 1'000'000'000;
 
-enum class Phase : int { kStarting, kRunning, kRampOut, kSafe, kClosing, kDone, kRefused };
+enum class Phase : int { kStarting, kPrepared, kRunning, kRampOut, kSafe, kClosing, kDone, kRefused };
 
 const char* PhaseName(Phase p) {
   switch (p) {
     case Phase::kStarting: return "STARTING";
+    case Phase::kPrepared: return "PREPARED";
     case Phase::kRunning: return "RUNNING";
     case Phase::kRampOut: return "RAMP_OUT";
     case Phase::kSafe: return "SAFE";
@@ -65,6 +66,8 @@ std::uint16_t RequiredCaps(const SessionConfig& c) {
   }
   return caps;
 }
+
+double DryRun(const SessionConfig& c, SessionPlantModel& plant);
 
 // The real-time part: everything here after Start() is allocation-free.
 class RtLoop {
@@ -118,6 +121,21 @@ class RtLoop {
         Refuse("realtime.require_fifo: the real-time thread did not get SCHED_FIFO (%s)", report_.rt_policy.c_str());
         return;
       }
+      // The dry run, on this thread as the loop will run: pinned, at its
+      // priority, before START.
+      if (dry_plant_) {
+        dry_run_p999_us_ = DryRun(c_, *dry_plant_);
+        if (dry_run_p999_us_ > 0.5 * P_ * 1e6) {
+          Refuse("model step p99.9 %.0f us exceeds 50%% of exchange period %g ms", dry_run_p999_us_, P_ * 1e3);
+          return;
+        }
+      }
+      phase_.store(static_cast<int>(Phase::kPrepared));
+      while (!go_.load()) {
+        if (abort_.load()) return;
+        timespec ts{0, 1'000'000};
+        clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, nullptr);
+      }
       if (io_.link) {
         std::string error;
         if (!io_.link->Start(0, &error)) {
@@ -133,6 +151,7 @@ class RtLoop {
   }
 
   std::atomic<int> phase_{static_cast<int>(Phase::kStarting)};
+  std::atomic<bool> go_{false}, abort_{false};  // after the handshake: START, or give up
   std::atomic<std::uint64_t> cycle_{0};
   char reason_[320] = "";
   StopKind stop_ = StopKind::kEnd;
@@ -140,6 +159,8 @@ class RtLoop {
   RealtimeReport report_;
   std::uint64_t full_cycles_ = 0, ran_ = 0;
   std::string close_error_;
+  SessionPlantModel* dry_plant_ = nullptr;  // timed before START (REAL_TIME)
+  double dry_run_p999_us_ = 0;
 
  private:
   __attribute__((format(printf, 2, 3))) void Refuse(const char* format, ...) {
@@ -655,9 +676,8 @@ class Consumer {
   std::uint64_t missed_ = 0, overruns_ = 0;
 };
 
-// p99.9 of one cycle's plant work over `seconds` of model time, us.
-double DryRun(const SessionConfig& c) {
-  const auto plant = MakeSessionPlant(c);
+// p99.9 of one cycle's plant work over dry_run seconds of model time, us.
+double DryRun(const SessionConfig& c, SessionPlantModel& plant) {
   const std::uint64_t cycles = static_cast<std::uint64_t>(std::llround(c.dry_run / c.period()));
   LogHistogram h;
   const std::array<double, 4> zero{};
@@ -665,9 +685,9 @@ double DryRun(const SessionConfig& c) {
     const std::int64_t t0 = MonotonicNowNs();
     for (int s = 0; s < c.exchange_steps; ++s) {
       const char* fault = nullptr;
-      if (!plant->Step(zero, &fault)) return 0;  // the session itself will report it
+      if (!plant.Step(zero, &fault)) return 0;  // the session itself will report it
     }
-    plant->Measure();
+    plant.Measure();
     h.Add(MonotonicNowNs() - t0);
   }
   return h.QuantileUs(0.999);
@@ -680,24 +700,8 @@ SessionResult RunHilSession(const SessionConfig& config, SessionIo& io, const Se
   auto plant = MakeSessionPlant(config);
   result.plant = plant->Describe();
   if (config.has_hardware() && !io.link) throw SessionRefused("a HARDWARE channel needs a rig link");
-  if (config.pace == Pace::kRealTime && config.dry_run > 0) {
-    result.dry_run_p999_us = DryRun(config);
-    const double half = 0.5 * config.period() * 1e6;
-    if (result.dry_run_p999_us > half) {
-      throw SessionRefused(fmt::format("model step p99.9 {:.0f} us exceeds 50% of exchange period {} ms",
-                                       result.dry_run_p999_us, config.period() * 1e3));
-    }
-  }
-  if (io.link) {
-    std::string error;
-    if (!io.link->Open(MakeMasterSetup(config, io), &error)) throw SessionRefused(error);
-    const Master& m = io.link->master();
-    result.adapter_rig_id = std::string(RigIdText(m.rig().rig_id));
-    result.adapter_caps = m.rig().caps;
-    result.adapter_emulated = (m.rig().caps & kCapEmulator) != 0;
-    if (events.on_state) events.on_state("READY", fmt::format("adapter '{}' is READY", result.adapter_rig_id));
-  }
-
+  std::unique_ptr<SessionPlantModel> dry_plant;
+  if (config.pace == Pace::kRealTime && config.dry_run > 0) dry_plant = MakeSessionPlant(config);
   const std::size_t capacity =
       std::max<std::size_t>(1024, static_cast<std::size_t>(std::ceil(10.0 / config.period())) + 1);
   RecordRing ring(capacity);
@@ -705,6 +709,7 @@ SessionResult RunHilSession(const SessionConfig& config, SessionIo& io, const Se
                                  static_cast<std::uint64_t>(std::ceil(1.0 / config.period())) + 4;
   result.records.reserve(static_cast<std::size_t>(expected));
   RtLoop loop(config, io, *plant, ring);
+  loop.dry_plant_ = dry_plant.get();
 
   std::ofstream file;
   if (!io.cycles_path.empty()) {
@@ -712,9 +717,35 @@ SessionResult RunHilSession(const SessionConfig& config, SessionIo& io, const Se
     if (!file) throw std::runtime_error("cannot write " + io.cycles_path);
   }
   Consumer consumer(config, events, result);
+  // The RT thread prepares itself and times the plant (the dry run); then
+  // the handshake, here (it sends heartbeats while it waits for READY), and
+  // only then START.
   std::thread rt([&] { loop.Run(); });
+  auto stop_rt = [&] {
+    loop.abort_.store(true);
+    rt.join();
+  };
+  while (static_cast<Phase>(loop.phase_.load()) == Phase::kStarting)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (static_cast<Phase>(loop.phase_.load()) == Phase::kRefused) {
+    stop_rt();
+    throw SessionRefused(loop.reason_);
+  }
+  if (io.link) {
+    std::string error;
+    if (!io.link->Open(MakeMasterSetup(config, io), &error)) {
+      stop_rt();
+      throw SessionRefused(error);
+    }
+    const Master& m = io.link->master();
+    result.adapter_rig_id = std::string(RigIdText(m.rig().rig_id));
+    result.adapter_caps = m.rig().caps;
+    result.adapter_emulated = (m.rig().caps & kCapEmulator) != 0;
+    if (events.on_state) events.on_state("READY", fmt::format("adapter '{}' is READY", result.adapter_rig_id));
+  }
+  loop.go_.store(true);
   std::vector<CycleRecord> batch(4096);
-  Phase reported = Phase::kStarting;
+  Phase reported = Phase::kPrepared;
   std::int64_t last_flush = MonotonicNowNs();
   const double total = static_cast<double>(config.Cycles() + config.RampOutCycles());
   auto drain = [&] {
@@ -758,6 +789,7 @@ SessionResult RunHilSession(const SessionConfig& config, SessionIo& io, const Se
   result.counters.log_dropped = ring.dropped();
   result.recording_complete = ring.dropped() == 0;
   result.realtime = loop.report_;
+  result.dry_run_p999_us = loop.dry_run_p999_us_;
   result.close_error = loop.close_error_;
   if (io.link) {
     result.has_adapter_stats = io.link->master().has_stats();
