@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "adapter/hil_conversion.h"
 #include "adapter/spec_json.h"
 #include "core/errors.h"
 #include "health_check.h"
@@ -127,6 +128,7 @@ int Run(const ConnectionOptions& connection_options, const RunOptions& options) 
   server_options.listen.clear();  // in process only
   server_options.data_dir = options.data_dir.empty() ? DefaultDataDir() : options.data_dir;
   server_options.runner.workers = options.workers;
+  if (!options.hil_rigs.empty()) server_options.kinds.hil_rigs = jobs::LoadHilRigs(options.hil_rigs);
   server::ServiceHost host(server_options);
   host.Start();
   Connection connection(host.InProcessChannel(), "");

@@ -23,6 +23,7 @@ struct RunOptions {
   std::filesystem::path data_dir;  // embedded server; empty: the default folder
   int workers = 0;
   bool json = false;
+  std::filesystem::path hil_rigs;  // embedded server: rig profiles for hil_session jobs
 };
 
 // Where an embedded server keeps its data unless --data says otherwise:

@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--data", run.data_dir, "data folder of the embedded server");
   run_cmd->add_option("--workers", run.workers, "workers of the embedded server");
   run_cmd->add_flag("--json", run.json, "print one JSON object on stdout");
+  run_cmd->add_option("--hil-rigs", run.hil_rigs, "rig profiles of the embedded server (JSON, docs/hil.md)")
+      ->check(CLI::ExistingFile);
 
   std::filesystem::path spec;
   auto* submit_cmd = app.add_subcommand("submit", "submit a job, print its id");
