@@ -9,6 +9,8 @@
 #include <random>
 #include <thread>
 
+#include <pthread.h>
+
 #include <fmt/format.h>
 
 #include "analysis/delay_identification.h"
@@ -380,6 +382,11 @@ class RtLoop {
   }
 
   void Loop() {
+    // The thread's name while it runs cycles (top, ps; the allocation test).
+    pthread_setname_np(pthread_self(), kRtThreadName);
+    struct Rename {
+      ~Rename() { pthread_setname_np(pthread_self(), "railstab-rt-end"); }
+    } rename;
     phase_.store(static_cast<int>(Phase::kRunning));
     PlantMeasure m = plant_.Measure();
     Compute(0, m);

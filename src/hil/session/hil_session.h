@@ -28,6 +28,10 @@
 
 namespace railstab::hil {
 
+// The real-time thread's name while it runs cycles (after its set-up and
+// START, before STOP): nothing on it allocates then.
+inline constexpr const char* kRtThreadName = "railstab-rt";
+
 // A session refused before START (rig, readiness, privileges, dry run):
 // the job maps it to FAILED_PRECONDITION.
 class SessionRefused : public std::runtime_error {
