@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <arkode/arkode_butcher.h>
 #include <arkode/arkode_erkstep.h>
@@ -32,7 +33,11 @@ struct VehicleIntegrator::Context {
   SUNLinearSolver solver = nullptr;
   ARKodeButcherTable table = nullptr;
   bool commands_set = false;
+  // CVODE's internal time may lie beyond the last sample's end (it stepped
+  // freely and interpolated there): a command change then needs a restart.
+  bool past_sample_end = false;
   long rhs_calls = 0;
+  IntegratorStatistics before_restarts;  // CVODE's counters of the runs before the last restart
 };
 
 namespace {
@@ -57,6 +62,24 @@ int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
 
 void Check(int flag, const char* what) {
   if (flag < 0) throw NumericalError(fmt::format("SUNDIALS {} failed with flag {}", what, flag));
+}
+
+// A Jacobian is re-evaluated at most every this many steps (CVODE's default:
+// 51) or when Newton fails to converge with the current one; I - gamma J is
+// still refactorised whenever gamma moves (CVODE's default rules). The
+// vehicle's Jacobian changes slowly against its 0.1-1 ms steps, so an older
+// one costs a few Newton iterations where a new one costs 34-46 right-hand
+// sides.
+constexpr long kJacobianEvalFrequency = 200;
+
+// CVODE's counters since its last (re)initialisation.
+IntegratorStatistics CvodeCounters(void* mem) {
+  IntegratorStatistics s;
+  CVodeGetNumSteps(mem, &s.steps);
+  CVodeGetNumJacEvals(mem, &s.jacobian_evaluations);
+  CVodeGetNumLinSolvSetups(mem, &s.linear_setups);
+  CVodeGetNumErrTestFails(mem, &s.error_test_failures);
+  return s;
 }
 
 }  // namespace
@@ -84,6 +107,7 @@ VehicleIntegrator::VehicleIntegrator(const VehicleModel& model, const Integrator
     Check(CVodeSetUserData(c.mem, &c), "CVodeSetUserData");
     Check(CVodeSetMaxStep(c.mem, settings.max_step), "CVodeSetMaxStep");
     Check(CVodeSetMaxNumSteps(c.mem, 100000), "CVodeSetMaxNumSteps");
+    Check(CVodeSetJacEvalFrequency(c.mem, kJacobianEvalFrequency), "CVodeSetJacEvalFrequency");
   } else {
     c.mem = ERKStepCreate(Rhs, t0, c.y, c.sun);
     // The classical fourth-order Runge-Kutta table.
@@ -113,14 +137,24 @@ VehicleIntegrator::~VehicleIntegrator() {
   if (c.sun) SUNContext_Free(&c.sun);
 }
 
-long VehicleIntegrator::steps() const {
-  long n = 0;
-  if (context_->settings.kind == VehicleIntegratorKind::kCvode) {
-    CVodeGetNumSteps(context_->mem, &n);
+long VehicleIntegrator::steps() const { return statistics().steps; }
+
+IntegratorStatistics VehicleIntegrator::statistics() const {
+  const Context& c = *context_;
+  IntegratorStatistics s;
+  if (c.settings.kind == VehicleIntegratorKind::kCvode) {
+    s = CvodeCounters(c.mem);
+    const IntegratorStatistics& b = c.before_restarts;
+    s.steps += b.steps;
+    s.jacobian_evaluations += b.jacobian_evaluations;
+    s.linear_setups += b.linear_setups;
+    s.error_test_failures += b.error_test_failures;
+    s.restarts = b.restarts;
   } else {
-    ERKStepGetNumSteps(context_->mem, &n);
+    ERKStepGetNumSteps(c.mem, &s.steps);
   }
-  return n;
+  s.rhs_evaluations = c.rhs_calls;
+  return s;
 }
 
 long VehicleIntegrator::rhs_evaluations() const { return context_->rhs_calls; }
@@ -128,17 +162,36 @@ long VehicleIntegrator::rhs_evaluations() const { return context_->rhs_calls; }
 void VehicleIntegrator::Advance(double t_end, const std::array<double, kActuators>& commands) {
   Context& c = *context_;
   const bool cvode = c.settings.kind == VehicleIntegratorKind::kCvode;
-  if (!c.commands_set || commands != c.commands) {
-    // The held input jumps here: restart the multistep method at order 1.
-    if (cvode && c.commands_set) Check(CVodeReInit(c.mem, t_, c.y), "CVodeReInit");
-    c.commands = commands;
-    c.commands_set = true;
+  const bool changed = c.commands_set && commands != c.commands;
+  if (cvode && changed && (c.past_sample_end || c.settings.reinitialise_on_command_change)) {
+    // CVODE's steps beyond t_ used the old command (or the former strategy
+    // asks for it): restart at t_ from the state there, at order 1.
+    const IntegratorStatistics since = CvodeCounters(c.mem);
+    IntegratorStatistics& b = c.before_restarts;
+    b.steps += since.steps;
+    b.jacobian_evaluations += since.jacobian_evaluations;
+    b.linear_setups += since.linear_setups;
+    b.error_test_failures += since.error_test_failures;
+    ++b.restarts;
+    Check(CVodeReInit(c.mem, t_, c.y), "CVodeReInit");
+    c.past_sample_end = false;
   }
+  c.commands = commands;
+  c.commands_set = true;
   sunrealtype t = t_;
   int flag = 0;
   if (cvode) {
-    CVodeSetStopTime(c.mem, t_end);
+    // A command that changed here will likely change again at t_end: stop
+    // there, so that the next sample continues from CVODE's own step. A held
+    // command lets CVODE step past t_end and interpolate.
+    const bool stop = changed || c.settings.reinitialise_on_command_change;
+    Check(CVodeSetStopTime(c.mem, stop ? t_end : std::numeric_limits<double>::max()), "CVodeSetStopTime");
     flag = CVode(c.mem, t_end, c.y, &t, CV_NORMAL);
+    if (flag >= 0) {
+      sunrealtype tn = t;
+      CVodeGetCurrentTime(c.mem, &tn);
+      c.past_sample_end = tn > t;
+    }
   } else {
     ERKStepSetStopTime(c.mem, t_end);
     flag = ERKStepEvolve(c.mem, t_end, c.y, &t, ARK_NORMAL);

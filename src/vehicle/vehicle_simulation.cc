@@ -366,8 +366,9 @@ VehicleSimulationResult RunVehicleSimulation(const VehicleSimulationConfig& conf
   result.complete = result.failure.empty() && recorded == steps + 1;
   result.series = std::move(recorder.series());
   result.contact = std::move(recorder.contact());
-  result.rhs_evaluations = integrator.rhs_evaluations();
-  result.solver_steps = integrator.steps();
+  result.statistics = integrator.statistics();
+  result.rhs_evaluations = result.statistics.rhs_evaluations;
+  result.solver_steps = result.statistics.steps;
   result.final_state = integrator.state();
   if (result.complete) control.ReportProgress(1.0);
   ComputeVehicleIndices(model, config, result);

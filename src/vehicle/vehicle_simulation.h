@@ -76,6 +76,7 @@ struct VehicleSimulationResult {
   double wall_time_s = 0;
   long rhs_evaluations = 0;
   long solver_steps = 0;
+  IntegratorStatistics statistics;  // the solver's counters (Jacobians, factorisations, restarts)
   Eigen::VectorXd final_state;  // the vehicle's state at the last sample
 };
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "adapter/vehicle_conversion.h"
 #include "core/errors.h"
@@ -131,6 +133,11 @@ TEST(VehicleSimulationTest, ARunResumedFromItsFinalStateContinuesTheSameMotion) 
   VehicleSimulationConfig c = Cone(VehicleIntegratorKind::kCvode);
   c.track.source = TrackConfig::Source::kNone;
   c.integrator.relative_tolerance = 1e-9;
+  // The motion has decayed to about 1e-5 m at 4 s: atol (1e-8 m by
+  // default) is tightened with it so that 1e-5 of it is within the
+  // integrator's tolerance (the first run's end state is CVODE's interpolant
+  // between its own steps).
+  c.integrator.tolerance_scale = 1e-4;
   const VehicleModel model(c.model, c.speed);
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(model.states());
   x0(model.Index(Body::kWheelset1, Coordinate::kY)) = 0.002;
@@ -145,6 +152,68 @@ TEST(VehicleSimulationTest, ARunResumedFromItsFinalStateContinuesTheSameMotion) 
   const double scale = whole.final_state.head(model.dof()).cwiseAbs().maxCoeff();
   ASSERT_GT(scale, 1e-6);  // still moving: the comparison means something
   EXPECT_LT((second.final_state - whole.final_state).head(model.dof()).cwiseAbs().maxCoeff(), 1e-5 * scale);
+}
+
+}  // namespace
+}  // namespace railstab
+
+namespace railstab {
+namespace {
+
+// The commands change at every sample of a controlled run. CVODE carries its
+// multistep history across each jump (ending each sample on a stop time)
+// instead of restarting at order 1; the run must give what a restart at
+// every change gives with tolerances a hundred times tighter (rtol 1e-9,
+// atol / 100, the reference), as closely as the former strategy did at the
+// default tolerances.
+TEST(VehicleSimulationTest, AControlledRunCarriesTheSolverHistoryAcrossCommandChanges) {
+  VehicleSimulationConfig c = Cone(VehicleIntegratorKind::kCvode);
+  ControllerConfig pid;
+  pid.lateral = {188.627, 42.933, 0.730};
+  pid.delay = 0.03;
+  c.controller = pid;
+  VehicleSimulationConfig former = c, reference = c;
+  former.integrator.reinitialise_on_command_change = true;
+  reference.integrator.reinitialise_on_command_change = true;
+  reference.integrator.relative_tolerance = 1e-9;
+  reference.integrator.tolerance_scale = 1e-2;
+  const VehicleSimulationResult ours = RunVehicleSimulation(c, RunControl{});
+  const VehicleSimulationResult old = RunVehicleSimulation(former, RunControl{});
+  const VehicleSimulationResult ref = RunVehicleSimulation(reference, RunControl{});
+  ASSERT_TRUE(ours.complete && old.complete && ref.complete);
+  // The former strategy restarts at every change (each sample once the delay
+  // line delivers commands); ours at most once, where the commands first move
+  // after the free-running passive start.
+  EXPECT_GT(old.statistics.restarts, 2000);
+  EXPECT_LE(ours.statistics.restarts, 1);
+  for (const char* key : {"rms_bogie_lateral_acceleration", "rms_bogie_yaw_acceleration",
+                          "rms_bogie_lateral_displacement", "rms_carbody_lateral_displacement",
+                          "ride_index_lateral", "y_s", "phi_s"}) {
+    const double r = ref.summary.at(key), a = ours.summary.at(key), b = old.summary.at(key);
+    ASSERT_GT(r, 0) << key;
+    // The former strategy was off by up to 1.6e-3 here; ours by up to 6e-4.
+    EXPECT_NEAR(a, r, 1e-3 * r) << key << ": former strategy " << b;
+  }
+  // The force history itself, sample by sample.
+  const auto column = [](const VehicleSimulationResult& r, const std::string& name) {
+    for (std::size_t i = 0; i < r.series.columns.size(); ++i) {
+      if (r.series.columns[i] == name) return r.series.values[i];
+    }
+    ADD_FAILURE() << "no column " << name;
+    return std::vector<double>{};
+  };
+  for (const char* name : {"F_front1", "F_rear1", "y_frame1", "yaw_frame1"}) {
+    const std::vector<double> a = column(ours, name), b = column(old, name), r = column(ref, name);
+    ASSERT_EQ(a.size(), r.size());
+    double scale = 0, ours_error = 0, old_error = 0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      scale = std::max(scale, std::abs(r[i]));
+      ours_error = std::max(ours_error, std::abs(a[i] - r[i]));
+      old_error = std::max(old_error, std::abs(b[i] - r[i]));
+    }
+    // Former: up to 1.3e-3 of the largest value; ours: up to 8e-4.
+    EXPECT_LT(ours_error, 2e-3 * scale) << name << ": former strategy " << old_error / scale;
+  }
 }
 
 }  // namespace
