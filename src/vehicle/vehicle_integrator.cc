@@ -9,7 +9,7 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
+#include <sundials/sundials_linearsolver.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <fmt/format.h>
@@ -72,6 +72,58 @@ void Check(int flag, const char* what) {
 // sides.
 constexpr long kJacobianEvalFrequency = 200;
 
+// CVODE's direct linear solver for its dense Newton matrix I - gamma J,
+// with Eigen's partial-pivoting LU doing the work: SUNDIALS' own dense
+// solver (SUNLinSol_Dense) factors and solves with unblocked loops over
+// column pointers, which cost about a third of a run at the vehicle's 34-50
+// states, and Debian's SUNDIALS ships no LAPACK solver. CVODE still forms
+// the matrix (its finite-difference Jacobian, I - gamma J) in a
+// SUNDenseMatrix; only the factorisation and the solves are Eigen's.
+struct EigenDenseSolver {
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::VectorXd solution;
+  sunindextype last_flag = 0;
+};
+
+EigenDenseSolver& Content(SUNLinearSolver s) { return *static_cast<EigenDenseSolver*>(s->content); }
+
+SUNLinearSolver NewEigenDenseSolver(int n, SUNContext sun) {
+  SUNLinearSolver s = SUNLinSolNewEmpty(sun);
+  if (!s) throw NumericalError("SUNDIALS SUNLinSolNewEmpty failed");
+  s->content = new EigenDenseSolver{Eigen::PartialPivLU<Eigen::MatrixXd>(n), Eigen::VectorXd(n), 0};
+  s->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  s->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  s->ops->initialize = [](SUNLinearSolver) { return SUNLS_SUCCESS; };
+  s->ops->setup = [](SUNLinearSolver ls, SUNMatrix a) {
+    EigenDenseSolver& c = Content(ls);
+    const auto n = SM_ROWS_D(a);
+    c.lu.compute(Eigen::Map<const Eigen::MatrixXd>(SM_DATA_D(a), n, n));  // column-major, as SUNDenseMatrix
+    // A zero pivot: singular, recoverable (CVODE retries with a smaller step).
+    const Eigen::VectorXd pivots = c.lu.matrixLU().diagonal().cwiseAbs();
+    Eigen::Index zero = 0;
+    const bool singular = !(pivots.minCoeff(&zero) > 0);
+    c.last_flag = singular ? zero + 1 : 0;
+    return singular ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+  };
+  s->ops->solve = [](SUNLinearSolver ls, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
+    EigenDenseSolver& c = Content(ls);
+    const auto n = c.solution.size();
+    c.solution = c.lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n));  // x may alias b
+    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(x), n) = c.solution;
+    c.last_flag = 0;
+    return SUNLS_SUCCESS;
+  };
+  s->ops->lastflag = [](SUNLinearSolver ls) { return Content(ls).last_flag; };
+  s->ops->free = [](SUNLinearSolver ls) {
+    if (!ls) return SUNLS_SUCCESS;
+    delete static_cast<EigenDenseSolver*>(ls->content);
+    ls->content = nullptr;
+    SUNLinSolFreeEmpty(ls);
+    return SUNLS_SUCCESS;
+  };
+  return s;
+}
+
 // CVODE's counters since its last (re)initialisation.
 IntegratorStatistics CvodeCounters(void* mem) {
   IntegratorStatistics s;
@@ -102,7 +154,7 @@ VehicleIntegrator::VehicleIntegrator(const VehicleModel& model, const Integrator
     std::copy(atol.data(), atol.data() + n, N_VGetArrayPointer(c.atol));
     Check(CVodeSVtolerances(c.mem, settings.relative_tolerance, c.atol), "CVodeSVtolerances");
     c.matrix = SUNDenseMatrix(n, n, c.sun);
-    c.solver = SUNLinSol_Dense(c.y, c.matrix, c.sun);
+    c.solver = NewEigenDenseSolver(n, c.sun);
     Check(CVodeSetLinearSolver(c.mem, c.solver, c.matrix), "CVodeSetLinearSolver");
     Check(CVodeSetUserData(c.mem, &c), "CVodeSetUserData");
     Check(CVodeSetMaxStep(c.mem, settings.max_step), "CVodeSetMaxStep");

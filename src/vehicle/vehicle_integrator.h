@@ -1,6 +1,7 @@
 // Time integration of the vehicle (docs/vehicle.md, "Integration"), both
 // through SUNDIALS:
-//  - CVODE: BDF with Newton iteration and the dense direct solver, for
+//  - CVODE: BDF with Newton iteration and a dense direct solver (Eigen's
+//    partial-pivoting LU behind SUNDIALS' linear solver interface), for
 //    offline runs, max step 1 ms. While the held command stays the same the
 //    solver steps freely and the state at the sample's end is CVODE's
 //    interpolant; a sample whose command changed ends on a stop time and the
