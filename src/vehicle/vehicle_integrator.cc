@@ -99,9 +99,8 @@ SUNLinearSolver NewEigenDenseSolver(int n, SUNContext sun) {
     const auto n = SM_ROWS_D(a);
     c.lu.compute(Eigen::Map<const Eigen::MatrixXd>(SM_DATA_D(a), n, n));  // column-major, as SUNDenseMatrix
     // A zero pivot: singular, recoverable (CVODE retries with a smaller step).
-    const Eigen::VectorXd pivots = c.lu.matrixLU().diagonal().cwiseAbs();
     Eigen::Index zero = 0;
-    const bool singular = !(pivots.minCoeff(&zero) > 0);
+    const bool singular = !(c.lu.matrixLU().diagonal().cwiseAbs().minCoeff(&zero) > 0);
     c.last_flag = singular ? zero + 1 : 0;
     return singular ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
   };
