@@ -55,7 +55,7 @@ class JobContext {
   virtual std::string job_id() const { return {}; }
   // Where a result file the job writes itself, while it runs, goes
   // (DATA/jobs/<id>/<name>); empty when the context keeps no folder.
-  virtual std::filesystem::path ResultPath(std::string_view name) { return {}; }
+  virtual std::filesystem::path ResultPath(std::string_view /*name*/) { return {}; }
   // Publishes a job event (a HIL session's telemetry); the runner numbers
   // and stores it. May be called from any one thread at a time.
   virtual void Publish(v1::JobEvent event) { (void)event; }

@@ -114,10 +114,6 @@ void VehicleAnalysisConfig::Validate(std::size_t max_speed_points) const {
     RequireInRange("critical_speed.speed_min", c.speed_min, 1, 200);
     RequireInRange("critical_speed.speed_step", c.speed_step, 0.1, 50);
     RequireInRange("critical_speed.dwell", c.dwell, 2, 100);
-    if (c.controlled && !c.bifurcation) {
-      throw InvalidArgument("critical_speed.controlled: with the controller on, use method BIFURCATION (the "
-                            "ramp-down is passive only; docs/vehicle.md)");
-    }
   }
 }
 
@@ -180,7 +176,59 @@ VehicleAnalysisResult AnalyseVehicle(const VehicleAnalysisConfig& config, const 
                                       : (config.eigen ? config.eigen->speed_max : 150.0);
     }
     VehicleModel ramp_model(config.model, start);
-    if (!c.bifurcation) {
+    if (!c.bifurcation && c.controlled) {
+      // Ramp-down with the controller on: the vehicle simulation's loop with
+      // the speed falling, in 20 s pieces (each continues from the last
+      // state; the controller starts afresh), until the leading wheelset's
+      // amplitude over one second drops below 0.5 mm.
+      constexpr double kPiece = 20;
+      const double total = (start - c.speed_min) / c.deceleration;
+      Eigen::VectorXd x = Offset(ramp_model, 0.005);
+      double t0 = 0;
+      while (t0 < total && !r.critical_speed_nonlinear) {
+        VehicleSimulationConfig run;
+        run.model = config.model;
+        run.speed = start - c.deceleration * t0;
+        run.deceleration = c.deceleration;
+        run.duration = std::min(kPiece, total - t0);
+        run.settle_time = 0;
+        run.track.source = TrackConfig::Source::kNone;
+        run.controller = *config.controller;
+        run.initial_state = x;
+        RunControl piece;
+        piece.cancel = control.cancel;
+        const VehicleSimulationResult sim = RunVehicleSimulation(run, piece);
+        if (!sim.failure.empty())
+          throw NumericalError(fmt::format("ramp-down at {:.3f} m/s: {}", run.speed, sim.failure));
+        if (!sim.complete) throw Cancelled();
+        const std::vector<double>* y = nullptr;
+        for (std::size_t col = 0; col < sim.series.columns.size(); ++col)
+          if (sim.series.columns[col] == "y_wheelset1") y = &sim.series.values[col];
+        if (!y) throw NumericalError("ramp-down: no y_wheelset1 in the run's series");
+        const std::size_t per_second = static_cast<std::size_t>(std::llround(1.0 / run.output_sample_time));
+        for (std::size_t from = 0; from + per_second <= y->size(); from += per_second) {
+          double amplitude = 0;
+          for (std::size_t k = from; k < from + per_second; ++k) amplitude = std::max(amplitude, std::abs((*y)[k]));
+          const double t = t0 + static_cast<double>(from + per_second) * run.output_sample_time;
+          const double v = start - c.deceleration * t;
+          r.ramp.emplace_back(v, amplitude);
+          if (t > 1.5 && amplitude < kLimitCycle) {
+            r.critical_speed_nonlinear = v;
+            break;
+          }
+        }
+        x = sim.final_state;
+        t0 += run.duration;
+        control.ReportProgress(0.3 + 0.7 * std::min(1.0, t0 / total));
+      }
+      if (!r.critical_speed_nonlinear) {
+        r.critical_speed_note = fmt::format("the limit cycle persists down to {:.2f} m/s with the controller on",
+                                            c.speed_min);
+      } else if (r.ramp.size() < 3) {
+        r.critical_speed_note = fmt::format("no limit cycle at the start speed {:.2f} m/s: start higher", start);
+        r.critical_speed_nonlinear.reset();
+      }
+    } else if (!c.bifurcation) {
       // Ramp-down: decelerate from a disturbed start until the leading
       // wheelset's amplitude over the last second drops below 0.5 mm.
       ramp_model.set_deceleration(-c.deceleration);

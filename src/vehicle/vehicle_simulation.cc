@@ -295,6 +295,13 @@ VehicleSimulationResult RunVehicleSimulation(const VehicleSimulationConfig& conf
   config.Validate();
   const auto start = std::chrono::steady_clock::now();
   VehicleModel model(config.model, config.speed);
+  if (config.deceleration != 0) {
+    if (config.deceleration < 0 || config.speed - config.deceleration * config.duration <= 0) {
+      throw InvalidArgument(fmt::format("deceleration must be >= 0 and leave a positive speed at the end, got {} m/s^2",
+                                        config.deceleration));
+    }
+    model.set_deceleration(-config.deceleration);
+  }
   model.set_track(BuildVehicleTrack(config, model));
   if (config.integrator.kind == VehicleIntegratorKind::kRk4) {
     const double measure = Rk4StabilityMeasure(model, config.integrator.fixed_step);

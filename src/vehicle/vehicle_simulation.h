@@ -24,7 +24,8 @@ namespace railstab {
 
 struct VehicleSimulationConfig {
   VehicleModelConfig model;
-  double speed = 100;               // m/s
+  double speed = 100;               // m/s, at t = 0
+  double deceleration = 0;          // m/s^2: the speed falls linearly (a ramp-down); 0 = constant
   double duration = 9;              // s
   double output_sample_time = 1e-3; // s: the loop's step and the records' interval
   double settle_time = 1;           // s: statistics from here
