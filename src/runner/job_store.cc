@@ -211,6 +211,17 @@ ListPage JobStore::ListJobs(const ListQuery& query) const {
   return page;
 }
 
+std::vector<JobStore::KindStateCount> JobStore::CountJobs() const {
+  std::lock_guard lock(read_mutex_);
+  SqliteStatement select(read_db_->handle(),
+                         "SELECT kind, state, COUNT(*) FROM jobs GROUP BY kind, state");
+  std::vector<KindStateCount> counts;
+  while (select.Step()) {
+    counts.push_back({select.Text(0), static_cast<v1::JobState>(select.Int(1)), select.Int(2)});
+  }
+  return counts;
+}
+
 std::vector<std::string> JobStore::JobIdsInState(v1::JobState state) const {
   std::lock_guard lock(read_mutex_);
   SqliteStatement select(read_db_->handle(), "SELECT id FROM jobs WHERE state = ? ORDER BY seq");

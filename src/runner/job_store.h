@@ -92,6 +92,13 @@ class JobStore {
   std::optional<v1::Job> GetJob(std::string_view id, bool include_spec = false) const;
   std::optional<v1::JobSpec> GetSpec(std::string_view id) const;
   ListPage ListJobs(const ListQuery& query) const;
+  // How many jobs there are of each (kind, state) present (metrics).
+  struct KindStateCount {
+    std::string kind;
+    v1::JobState state;
+    std::int64_t count;
+  };
+  std::vector<KindStateCount> CountJobs() const;
   // Ids of the jobs in `state`, oldest first.
   std::vector<std::string> JobIdsInState(v1::JobState state) const;
 

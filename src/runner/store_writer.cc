@@ -1,6 +1,7 @@
 #include "runner/store_writer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <exception>
 #include <iterator>
 
@@ -144,7 +145,17 @@ void StoreWriter::RunBatch(std::unique_lock<std::mutex>& lock) {
 
   std::vector<std::string> errors(batch.size());
   try {
+    const auto commit_start = std::chrono::steady_clock::now();
     store_.WriteBatch(batch);
+    if (options_.on_commit) {
+      // Its own try: an observer's error must not make a stored batch retried.
+      try {
+        options_.on_commit(batch, std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                                commit_start).count());
+      } catch (const std::exception& e) {
+        spdlog::error("job store writer: commit observer: {}", e.what());
+      }
+    }
   } catch (const std::exception& batch_error) {
     // Find the job(s) at fault: each alone, in its own transaction.
     for (std::size_t i = 0; i < batch.size(); ++i) {

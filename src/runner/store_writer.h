@@ -39,6 +39,11 @@ struct StoreWriterOptions {
   std::chrono::milliseconds flush_interval{50};
   std::size_t batch_events = 512;
   std::size_t max_pending_bytes = std::size_t{64} << 20;
+  // Optional observer (metrics): called on the writer thread after a batch
+  // was committed in one transaction, with its writes (records, events) and
+  // the commit's wall time in seconds, before `on_stored`. Not called for a
+  // batch that failed. Must be quick and must not throw.
+  std::function<void(const std::vector<JobWrite>& batch, double commit_seconds)> on_commit;
 };
 
 class StoreWriter {
