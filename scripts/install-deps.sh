@@ -12,7 +12,11 @@ packages=(
   libsqlite3-dev libcli11-dev liblapacke-dev
   python3 python3-grpcio python3-grpc-tools
   python3-protobuf python3-pandas python3-pytest
+  libcpp-httplib-dev chromium
 )
+# The dashboard's page and browser test take uPlot and playwright-core from
+# npm (web/package.json); Debian's Node.js and npm unless a Node.js is there.
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 
 missing=()
 for p in "${packages[@]}"; do

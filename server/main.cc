@@ -38,6 +38,20 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", options.tls_key_file, "PEM private key");
   app.add_option("--token-file", token_file, "require 'authorization: Bearer <token>'");
   app.add_option("--port-file", port_file, "write the bound port to this file once listening");
+  app.add_option("--http", options.http.listen,
+                 "serve the dashboard and /metrics on HOST:PORT (loopback unless --http-public; "
+                 "port 0: pick one)");
+  app.add_flag("--http-public", options.http.allow_public,
+               "allow --http on a non-loopback address");
+  std::string http_port_file;
+  app.add_option("--http-port-file", http_port_file,
+                 "write the dashboard's bound port to this file once listening");
+  app.add_option("--http-web", options.http.web_dir,
+                 "folder of the dashboard's page (default: web/ next to this binary)");
+  app.add_option("--http-stream-buffer", options.http.stream_buffer,
+                 "events a dashboard stream reads ahead of a slow client before it drops "
+                 "time-history, telemetry and progress events")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   std::string hil_rigs;
   app.add_option("--hil-rigs", hil_rigs, "HIL rig profiles (JSON, docs/hil.md \"Rigs\")");
   app.add_option("--emulator", options.kinds.emulator_path,
@@ -68,6 +82,17 @@ int main(int argc, char** argv) {
                  options.token.empty() ? "no auth" : "token auth");
     std::printf("listening on %s:%d\n", host_part.c_str(), host.port());
     std::fflush(stdout);
+    if (host.http_port()) {
+      std::printf("dashboard on http://%s:%d/\n",
+                  options.http.listen.substr(0, options.http.listen.rfind(':')).c_str(),
+                  host.http_port());
+      std::fflush(stdout);
+    }
+    if (!http_port_file.empty() && host.http_port()) {
+      const std::string tmp = http_port_file + ".tmp";
+      std::ofstream(tmp) << host.http_port() << '\n';
+      std::rename(tmp.c_str(), http_port_file.c_str());
+    }
     if (!port_file.empty()) {
       const std::string tmp = port_file + ".tmp";
       std::ofstream(tmp) << host.port() << '\n';

@@ -41,11 +41,24 @@ constexpr int kMaxMessageBytes = 64 << 20;  // a spec with a long track table
 
 ServiceHost::ServiceHost(ServerOptions options) : options_(std::move(options)) {}
 
-ServiceHost::~ServiceHost() { Shutdown(std::chrono::milliseconds(0)); }
+ServiceHost::~ServiceHost() {
+  Shutdown(std::chrono::milliseconds(0));
+  if (metrics_) metrics_->SetChangeListener(nullptr);
+  dashboard_.reset();
+}
 
 void ServiceHost::Start() {
+  if (!options_.http.listen.empty()) {
+    CheckHttpListen(options_.http.listen, options_.http.allow_public);  // before any work
+  }
+  metrics_ = std::make_unique<ServerMetrics>();
   store_ = std::make_unique<jobs::JobStore>(options_.data_dir);
-  hub_ = std::make_unique<jobs::EventHub>(*store_);
+  jobs::EventHubOptions hub_options;
+  hub_options.writer.on_commit = [metrics = metrics_.get()](const std::vector<jobs::JobWrite>& batch,
+                                                            double seconds) {
+    metrics->ObserveCommit(batch, seconds);
+  };
+  hub_ = std::make_unique<jobs::EventHub>(*store_, hub_options);
   runner_ = std::make_unique<jobs::JobRunner>(*store_, *hub_, jobs::DefaultJobKinds(options_.kinds),
                                               options_.runner);
   const auto [interrupted, requeued] = runner_->Recover();
@@ -68,6 +81,12 @@ void ServiceHost::Start() {
   }
   server_->GetHealthCheckService()->SetServingStatus(true);
   runner_->Start();
+  if (!options_.http.listen.empty()) {
+    dashboard_ = std::make_unique<HttpDashboard>(options_.http, *store_, *hub_, *runner_, *metrics_,
+                                                 TokenAuth(options_.token));
+    metrics_->SetChangeListener([dashboard = dashboard_.get()] { dashboard->NotifyChange(); });
+    dashboard_->Start();
+  }
 }
 
 std::shared_ptr<grpc::Channel> ServiceHost::InProcessChannel() {
@@ -84,6 +103,10 @@ void ServiceHost::Shutdown(std::chrono::milliseconds grace) {
   spdlog::info("shutting down: no new jobs, {} running get {} ms to finish", runner_->running(),
                grace.count());
   runner_->Drain(grace);
+  if (dashboard_) {
+    metrics_->SetChangeListener(nullptr);
+    dashboard_->Stop();
+  }
   // Watch streams of finished jobs have ended; idle ones are cancelled.
   server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(1));
   server_->Wait();

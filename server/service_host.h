@@ -13,7 +13,9 @@
 #include <grpcpp/channel.h>
 #include <grpcpp/server.h>
 
+#include "http_dashboard.h"
 #include "kinds/job_kinds.h"
+#include "metrics.h"
 #include "runner/job_runner.h"
 
 namespace railstab::server {
@@ -26,6 +28,7 @@ struct ServerOptions {
   std::string tls_key_file;
   std::string token;          // non-empty: bearer-token auth
   jobs::KindOptions kinds;    // HIL rigs, the emulator's path
+  HttpOptions http;           // listen non-empty: the dashboard and /metrics
 };
 
 class JobServiceImpl;
@@ -42,6 +45,8 @@ class ServiceHost {
   void Start();
   // The bound port (useful with --listen HOST:0); 0 when in-process only.
   int port() const { return port_; }
+  // The dashboard's bound port; 0 without --http.
+  int http_port() const { return dashboard_ ? dashboard_->port() : 0; }
   std::shared_ptr<grpc::Channel> InProcessChannel();
 
   // Health NOT_SERVING and no new jobs; running jobs get `grace` to finish,
@@ -50,10 +55,13 @@ class ServiceHost {
 
  private:
   ServerOptions options_;
+  // Declared first: the hub's writer reports to it until the hub is gone.
+  std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<jobs::JobStore> store_;
   std::unique_ptr<jobs::EventHub> hub_;
   std::unique_ptr<jobs::JobRunner> runner_;
   std::unique_ptr<JobServiceImpl> service_;
+  std::unique_ptr<HttpDashboard> dashboard_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   bool shut_down_ = false;

@@ -9,6 +9,7 @@ namespace railstab::server {
 WatchReactor::WatchReactor(const jobs::JobStore& store, jobs::EventHub& hub,
                            const std::string& job_id, std::uint64_t from_sequence)
     : shared_(std::make_shared<Shared>()) {
+  active.fetch_add(1, std::memory_order_relaxed);
   shared_->reactor = this;
   std::weak_ptr<Shared> weak = shared_;
   feed_ = std::make_shared<jobs::EventFeed>(store, hub, job_id, from_sequence, [weak] {
@@ -81,6 +82,7 @@ void WatchReactor::OnDone() {
     shared_->reactor = nullptr;
   }
   feed_->Stop();
+  active.fetch_sub(1, std::memory_order_relaxed);
   delete this;
 }
 

@@ -4,6 +4,7 @@
 // stream), and deletes itself in OnDone.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <deque>
 #include <fstream>
@@ -37,6 +38,9 @@ class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
   void OnWriteDone(bool ok) override;
   void OnCancel() override;
   void OnDone() override;
+
+  // Open WatchJob streams of this process (metrics).
+  static inline std::atomic<std::int64_t> active{0};
 
  private:
   // Shared with the feed's wake callback, which may outlive the reactor.

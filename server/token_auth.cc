@@ -35,6 +35,10 @@ grpc::Status TokenAuth::Check(const grpc::CallbackServerContext& context) const 
   return grpc::Status::OK;
 }
 
+bool TokenAuth::Matches(std::string_view presented) const {
+  return !enabled() || ConstantTimeEqual(presented, token_);
+}
+
 std::string ReadTokenFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read token file " + path);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include <grpcpp/server_context.h>
 
@@ -15,6 +16,9 @@ class TokenAuth {
   explicit TokenAuth(std::string token) : token_(std::move(token)) {}
   bool enabled() const { return !token_.empty(); }
   grpc::Status Check(const grpc::CallbackServerContext& context) const;
+  // True when auth is off or `presented` is the token (constant time);
+  // the HTTP dashboard's check.
+  bool Matches(std::string_view presented) const;
 
  private:
   std::string token_;
