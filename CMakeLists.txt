@@ -47,6 +47,7 @@ endif()
 
 add_subdirectory(proto)
 add_subdirectory(src)
+add_subdirectory(web)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(client/python)
