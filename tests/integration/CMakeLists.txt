@@ -45,3 +45,23 @@ if(TARGET railstab_python)
   set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;RAILSTAB_SERVER_BIN=$<TARGET_FILE:railstab-server>;RAILSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# The dashboard (--http, docs/dashboard.md) against the real server: the
+# HTTP API, /metrics and auth (pytest), and the page in Debian's headless
+# chromium driven by playwright-core (browser_test.py runs `npm ci` in
+# <build>/web-npm first; exit 77, SKIP, only when chromium or the npm
+# packages are absent). Screenshots: <build>/test-artifacts/dashboard/.
+if(TARGET railstab_python)
+  set(dashboard_env
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;RAILSTAB_SERVER_BIN=$<TARGET_FILE:railstab-server>;RAILSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  add_test(NAME dashboard_http
+    COMMAND ${RAILSTAB_PYTHON} -m pytest -p no:cacheprovider -v
+            --rootdir ${CMAKE_CURRENT_SOURCE_DIR}/dashboard ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/test_http.py)
+  set_tests_properties(dashboard_http PROPERTIES LABELS integration TIMEOUT 300
+    ENVIRONMENT "${dashboard_env}")
+  add_test(NAME dashboard_browser
+    COMMAND ${RAILSTAB_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/browser_test.py)
+  set_tests_properties(dashboard_browser PROPERTIES LABELS integration TIMEOUT 400
+    SKIP_RETURN_CODE 77 RUN_SERIAL ON
+    ENVIRONMENT "${dashboard_env};RAILSTAB_WEB_NPM_DIR=${RAILSTAB_WEB_NPM_DIR};RAILSTAB_NPM=${RAILSTAB_NPM};RAILSTAB_ARTIFACTS=${PROJECT_BINARY_DIR}/test-artifacts/dashboard")
+endif()

@@ -84,6 +84,16 @@ function connectJobs() {
 
 // ---- plots -----------------------------------------------------------
 
+// Tick labels with three significant digits (uPlot's default rounds
+// millimetres and m·rad hypervolumes to 0).
+function ticks(u, splits) {
+  return splits.map((v) => {
+    if (v == null) return '';
+    const a = Math.abs(v);
+    return a === 0 || (a >= 1e-3 && a < 1e5) ? String(Number(v.toPrecision(3))) : v.toExponential(2);
+  });
+}
+
 function plotWidth(element) {
   return Math.max(320, element.clientWidth || element.parentElement.clientWidth || 640);
 }
@@ -120,7 +130,7 @@ class TimeHistoryPlot {
       this.plot = new uPlot({
         width: plotWidth(this.element), height: 260,
         scales: { x: { time: false } },
-        axes: [{ label: 't (s)' }, {}],
+        axes: [{ label: 't (s)' }, { values: ticks, size: 70 }],
         series: [{ label: 't' }, ...this.columns.slice(1).map((name, i) => ({
           label: name, stroke: palette[i % palette.length], width: 1.2,
         }))],
@@ -184,7 +194,7 @@ class OptimisationPlots {
       this.front = new uPlot({
         width: plotWidth(this.frontElement), height: 280,
         scales: { x: { time: false } },
-        axes: [{ label: 'y_s (m)' }, { label: 'phi_s (rad)', size: 70 }],
+        axes: [{ label: 'y_s (m)', values: ticks }, { label: 'phi_s (rad)', values: ticks, size: 80 }],
         series: [{ label: 'y_s' }, ...fronts.map((f, i) => ({
           label: `gen ${f.generation}`,
           stroke: i === last ? '#d62728' : `hsl(210, 60%, ${75 - (40 * i) / Math.max(1, last)}%)`,
@@ -199,7 +209,7 @@ class OptimisationPlots {
       this.hvPlot = new uPlot({
         width: plotWidth(this.hvElement), height: 200,
         scales: { x: { time: false } },
-        axes: [{ label: 'generation' }, { label: 'hypervolume (m·rad)', size: 80 }],
+        axes: [{ label: 'generation' }, { label: 'hypervolume (m·rad)', values: ticks, size: 90 }],
         series: [{ label: 'generation' }, { label: 'hypervolume', stroke: '#2ca02c', width: 1.5,
           points: { show: true, size: 4 } }],
       }, this.hv, this.hvElement);
@@ -237,11 +247,14 @@ function flatten(prefix, value, out) {
   }
 }
 
-function showRecord(job) {
-  $('#job-state').textContent = job.state;
-  $('#job-state').dataset.state = job.state;
-  $('#job-message').textContent = job.message || '';
-  $('#job-progress').textContent = Math.round(100 * Number(job.progress || 0)) + '%';
+function showRecord(job, streamed) {
+  // The event stream's state is the newer one while it replays history.
+  if (!streamed) {
+    $('#job-state').textContent = job.state;
+    $('#job-state').dataset.state = job.state;
+    $('#job-message').textContent = job.message || '';
+    $('#job-progress').textContent = Math.round(100 * Number(job.progress || 0)) + '%';
+  }
   const rows = [];
   if (job.summary) flatten('', job.summary, rows);
   const body = $('#summary tbody');
@@ -272,7 +285,7 @@ async function loadRecord(id) {
   const response = await fetch(withToken(`/api/jobs/${encodeURIComponent(id)}`));
   if (!response.ok) return;
   const job = await response.json();
-  if (current && current.id === id) showRecord(job);
+  if (current && current.id === id) showRecord(job, current.sawState);
 }
 
 function onEvent(state, event) {
@@ -289,6 +302,7 @@ function onEvent(state, event) {
   } else if (event.progress) {
     $('#job-progress').textContent = Math.round(100 * Number(event.progress.fraction || 0)) + '%';
   } else if (event.stateChange) {
+    state.sawState = true;
     $('#job-state').textContent = event.stateChange.state;
     $('#job-state').dataset.state = event.stateChange.state;
     $('#job-message').textContent = event.stateChange.message || '';
