@@ -14,9 +14,11 @@ packages=(
   python3-protobuf python3-pandas python3-pytest
   libcpp-httplib-dev chromium
 )
-# The dashboard's page and browser test take uPlot and playwright-core from
-# npm (web/package.json); Debian's Node.js and npm unless a Node.js is there.
-if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
+# chromium: the dashboard's browser test (docs/dashboard.md). Its npm
+# packages (uPlot, playwright-core 1.66, which needs Node.js >= 20) come with
+# the machine's Node.js and npm; Debian 12's Node.js is 18, so it is not
+# installed here: without npm the page has no plots and the browser test
+# says it was skipped.
 
 missing=()
 for p in "${packages[@]}"; do

@@ -291,6 +291,14 @@ async function loadRecord(id) {
 function onEvent(state, event) {
   state.events += 1;
   $('#job-events').textContent = String(state.events);
+  // Delay from the event's publication by the job to its arrival here (the
+  // store writer's batch, the stream, the browser); large for history.
+  const delay = Date.now() - Date.parse(event.time);
+  if (Number.isFinite(delay)) {
+    const latency = $('#job-latency');
+    latency.dataset.ms = String(delay);
+    latency.textContent = `(latest ${delay} ms after the server published it)`;
+  }
   if (event.timeHistory) {
     const chunk = event.timeHistory;
     state.th.append(chunk.columns, (chunk.rows || []).map((r) => r.values || []));

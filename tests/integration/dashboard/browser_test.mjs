@@ -34,7 +34,7 @@ try {
   // (the server's view, from /events/jobs) and the selected row's state
   // whenever a front is drawn.
   await page.addInitScript(() => {
-    window.__seen = { th: [], generations: [], frontStates: [], rows: {} };
+    window.__seen = { th: [], generations: [], frontStates: [], frontDelays: [], rows: {} };
     new MutationObserver((mutations) => {
       for (const m of mutations) {
         if (m.type === 'childList') {
@@ -49,6 +49,7 @@ try {
           window.__seen.generations.push(Number(m.target.dataset.generations));
           const row = document.querySelector('#jobs tr.selected');
           window.__seen.frontStates.push(row ? row.dataset.state : '');
+          window.__seen.frontDelays.push(Number(document.querySelector('#job-latency').dataset.ms));
         }
       }
     }).observe(document, { attributes: true, childList: true, subtree: true,
@@ -83,8 +84,13 @@ try {
         `front generations grew: ${generations.join(' -> ')}`);
   const frontSeries = await page.$$eval('#front-plot .u-legend .u-series', (s) => s.length - 1);
   check(frontSeries >= 2, `the front plot draws ${frontSeries} generations`);
-  const live = await page.evaluate(() => window.__seen.frontStates.filter((s) => s === 'RUNNING').length);
-  console.log(`(${live} fronts were drawn while the job list showed the optimisation RUNNING)`);
+  const live = await page.evaluate(() => window.__seen.frontDelays.filter(
+    (_, i) => window.__seen.frontStates[i] === 'RUNNING'));
+  // The first live ones may still be history read at selection: the last half.
+  const delays = live.slice(Math.floor(live.length / 2)).sort((a, b) => a - b);
+  console.log(`(${live.length} fronts were drawn while the job list showed the optimisation RUNNING;` +
+    (delays.length ? ` update latency of the later ones: median ${delays[Math.floor(delays.length / 2)]} ms,` +
+      ` max ${delays[delays.length - 1]} ms)` : ')'));
   const points = Number(await page.getAttribute('#front-plot', 'data-last-points'));
   check(points > 0, `the newest front has ${points} points`);
   await page.screenshot({ path: path.join(artifacts, 'dashboard-optimisation-running.png'), fullPage: true });
