@@ -12,7 +12,13 @@ packages=(
   libsqlite3-dev libcli11-dev liblapacke-dev
   python3 python3-grpcio python3-grpc-tools
   python3-protobuf python3-pandas python3-pytest
+  libcpp-httplib-dev chromium
 )
+# chromium: the dashboard's browser test (docs/dashboard.md). Its npm
+# packages (uPlot, playwright-core 1.66, which needs Node.js >= 20) come with
+# the machine's Node.js and npm; Debian 12's Node.js is 18, so it is not
+# installed here: without npm the page has no plots and the browser test
+# says it was skipped.
 
 missing=()
 for p in "${packages[@]}"; do
