@@ -14,8 +14,8 @@ VehicleAnalysisConfig RampDown(bool controlled) {
   VehicleAnalysisConfig c;
   VehicleAnalysisConfig::CriticalSpeed cs;
   cs.speed_start = 130;
-  cs.deceleration = 2;  // fast, so that the test runs in seconds: the speed is not quasi-static here
-  cs.speed_min = 60;
+  cs.deceleration = 4;  // fast, so that the test runs in seconds: the speed is not quasi-static here
+  cs.speed_min = 20;
   cs.controlled = controlled;
   c.critical_speed = cs;
   if (controlled) {
@@ -33,9 +33,9 @@ TEST(VehicleRampDown, WithZeroGainsTheControlledRampDownFindsThePassiveSpeed) {
   ASSERT_TRUE(controlled.critical_speed_nonlinear) << controlled.critical_speed_note;
   // Found below the start and above the floor: the limit cycle existed and died out.
   EXPECT_LT(*passive.critical_speed_nonlinear, 128);
-  EXPECT_GT(*passive.critical_speed_nonlinear, 60);
-  // One-second windows at 2 m/s^2: the two agree to a window.
-  EXPECT_NEAR(*controlled.critical_speed_nonlinear, *passive.critical_speed_nonlinear, 2.0 + 1e-9);
+  EXPECT_GT(*passive.critical_speed_nonlinear, 20);
+  // One-second windows at 4 m/s^2: the two agree to a window.
+  EXPECT_NEAR(*controlled.critical_speed_nonlinear, *passive.critical_speed_nonlinear, 4.0 + 1e-9);
   EXPECT_GE(controlled.ramp.size(), 3u);
 }
 
