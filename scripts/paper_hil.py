@@ -102,7 +102,12 @@ def main():
             results[key] = outcome
             print(f"{key}: {outcome['state']} in {outcome['seconds']:.1f} s {outcome.get('message', '')}")
 
-    def value(key, field):
+    def value(key, field, always=False):
+        # Indices only from a run that ended normally; timing from any.
+        if results[key]["state"] != "SUCCEEDED" and not always:
+            return None
+        if field == "identified_delay_s" and key.endswith("/passive"):
+            return None  # no command to correlate
         s = results[key]["summary"]
         v = s.get(field)
         return v if isinstance(v, (int, float)) else None
@@ -123,8 +128,8 @@ def main():
                 f"| {text} | {state} | {fmt(value(key, 'ride_index_lateral'))} | "
                 f"{fmt(value(key, 'ride_index_lateral_uic'))} | {fmt(ys * 1e3 if ys is not None else None)} | "
                 f"{fmt(value(key, 'actuator_force_rms'), 0)} | {fmt(value(key, 'force_tracking_error_rms'), 0)} | "
-                f"{fmt(delay * 1e3 if delay is not None else None, 1)} | {fmt(value(key, 'lateness_us_p99'), 0)} | "
-                f"{fmt(value(key, 'overruns'), 0)} | {PAPER_RIDE.get(name, '—')} |")
+                f"{fmt(delay * 1e3 if delay is not None else None, 1)} | {fmt(value(key, 'lateness_us_p99', True), 0)} | "
+                f"{fmt(value(key, 'overruns', True), 0)} | {PAPER_RIDE.get(name, '—')} |")
         # Ordering and ratios against the paper's.
         ride = {n: value(f"{rig}/{n}", "ride_index_lateral") for n, _, _ in CASES}
         if all(ride[n] is not None for n in PAPER_RIDE):
@@ -135,7 +140,8 @@ def main():
                       f"{ours[1] / ours[0]:.3f} and {ours[2] / ours[0]:.3f}; the paper's "
                       f"{paper[1] / paper[0]:.3f} and {paper[2] / paper[0]:.3f}."]
         else:
-            lines += ["", "Not every case ran to its end, so there is no ordering to compare; the states say why."]
+            lines += ["", "Not every case ran to its end, so there is no ordering to compare; the states say why "
+                      "(indices are shown only for runs that ended normally)."]
         lines.append("")
 
     # Figure: the front actuator's demand and measured force, and the floor
