@@ -30,7 +30,8 @@ RUN mkdir -p /out/bin /out/lib \
  && strip /out/bin/* \
  && for b in /out/bin/*; do ldd "$b" | awk '/=> \// {print $3}'; done | sort -u \
     | grep -v -E '/(libc|libm|libpthread|libdl|librt|ld-linux[^/]*)\.so' \
-    | xargs -I{} cp -L {} /out/lib/
+    | xargs -I{} cp -L {} /out/lib/ \
+ && mkdir -p /out/web && cp -r /build/server/web/. /out/web/
 
 FROM debian:12-slim AS runtime
 RUN apt-get update -q && apt-get install -y -q --no-install-recommends ca-certificates \
@@ -39,6 +40,8 @@ RUN apt-get update -q && apt-get install -y -q --no-install-recommends ca-certif
  && mkdir -p /data && chown railstab:railstab /data
 COPY --from=bundle /out/lib/ /usr/local/lib/railstab/
 COPY --from=bundle /out/bin/ /usr/local/bin/
+# The dashboard's page (--http), found next to the server binary.
+COPY --from=bundle /out/web/ /usr/local/bin/web/
 RUN echo /usr/local/lib/railstab > /etc/ld.so.conf.d/railstab.conf && ldconfig \
  && railstab --help >/dev/null && railstab-server --help >/dev/null \
  && railstab-actuator-emulator --help >/dev/null
