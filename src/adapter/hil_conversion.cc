@@ -221,6 +221,7 @@ HilSessionJobConfig ValidatedHilSession(std::string_view prefix, const v1::HilSe
   // A channel that takes its delay from a job is checked when it runs; it
   // validates here with one period.
   hil::SessionConfig check = c;
+  check.emulator_rig = true;  // COUNT_ONLY is checked against the rig's kind in ApplyRig
   for (int p = 0; p < hil::kPositions; ++p)
     if (!out.delay_from_job[p].empty()) check.channels[p].delay = P;
   check.Validate(std::string(prefix));

@@ -448,6 +448,11 @@ TEST_F(HilSessionTest, BadSessionSpecsAreRefusedNamingTheField) {
       {"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
       {"position": "B1_FRONT", "mode": "IDEAL_DELAYED", "delay": 0.03}]}})";
   EXPECT_NE(refused(twice).find("hil_session.channels[1].position B1_FRONT is mapped twice"), std::string::npos);
+  // COUNT_ONLY: refused on a UDP rig, accepted on an emulator rig.
+  EXPECT_NE(refused(Session("bogie-rig-1", 5, "", R"("overruns": {"policy": "COUNT_ONLY"})"))
+                .find("hil_session.overruns.policy COUNT_ONLY is for benchmarks and emulator rigs"),
+            std::string::npos);
+  EXPECT_FALSE(SubmitJson(connection, Session("emu", 0.5, "", R"("overruns": {"policy": "COUNT_ONLY"})")).id().empty());
   const std::string channel_twice = R"({"hil_session": {"rig": "emu", "channels": [
       {"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
       {"position": "B1_REAR", "mode": "HARDWARE", "adapter_channel": 0}]}})";
