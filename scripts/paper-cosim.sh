@@ -16,17 +16,6 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
 python=${PYTHON:-/usr/bin/python3}
 
-bash "$root/scripts/install-deps.sh"
-if ! dpkg-query -W -f='${Status}' python3-matplotlib 2>/dev/null | grep -q "install ok installed"; then
-  sudo_cmd=()
-  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-  export DEBIAN_FRONTEND=noninteractive
-  "${sudo_cmd[@]}" apt-get update -q
-  "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends python3-matplotlib
-fi
-if [ ! -f "$build/build.ninja" ]; then
-  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-fi
-cmake --build "$build" -j "$(nproc)" --target railstab
+bash "$root/scripts/paper-prepare.sh" "$build" railstab
 "$python" "$root/scripts/paper_cosim.py" --railstab "$build/client/railstab" --out "$root/out/paper-cosim" \
   --docs "${DOCS:-$root/docs}"

@@ -19,6 +19,7 @@
 #include "hil/session/session_plant.h"
 #include "indices/spectrum.h"
 #include "indices/sperling.h"
+#include "indices/statistics.h"
 
 namespace railstab::hil {
 
@@ -809,24 +810,15 @@ SessionResult RunHilSession(const SessionConfig& config, SessionIo& io, const Se
 
 namespace {
 
+// mean + 3 std (1/n), linear-bogie.md's eq. 11, and the RMS: the indices
+// library's statistics over the samples given (already settled).
 double MeanPlus3Std(const std::vector<double>& x) {
   if (x.empty()) return 0;
-  double mean = 0, m2 = 0;
-  std::size_t n = 0;
-  for (double v : x) {
-    ++n;
-    const double d = v - mean;
-    mean += d / static_cast<double>(n);
-    m2 += d * (v - mean);
-  }
-  return mean + 3 * std::sqrt(m2 / static_cast<double>(n));
+  const indices::SignalStatistics s = indices::Statistics(x, 1.0);
+  return s.mean + 3 * s.std;
 }
 
-double Rms(const std::vector<double>& x) {
-  double s = 0;
-  for (double v : x) s += v * v;
-  return x.empty() ? 0 : std::sqrt(s / static_cast<double>(x.size()));
-}
+double Rms(const std::vector<double>& x) { return x.empty() ? 0 : indices::Statistics(x, 1.0).rms; }
 
 }  // namespace
 
