@@ -393,7 +393,6 @@ class RtLoop {
     Compute(0, m);
     const bool paced = c_.pace == Pace::kRealTime;
     const std::int64_t t0 = MonotonicNowNs() + (paced ? P_ns_ : 0);
-    std::int64_t prev_wake = 0;
     std::uint64_t consecutive = 0;
     std::size_t window_count = 0;
     bool plant_ok = true;
@@ -406,8 +405,6 @@ class RtLoop {
       r.wake_ns = paced ? pacer_.WaitUntil(r.target_ns) : MonotonicNowNs();
       if (!paced) r.target_ns = r.wake_ns;
       const std::int64_t lateness = r.wake_ns - r.target_ns;
-      (void)prev_wake;
-      prev_wake = r.wake_ns;
 
       if (io_.estop && io_.estop->load(std::memory_order_relaxed))
         Fault(k, StopKind::kEmergency, "emergency stop in cycle %llu", static_cast<unsigned long long>(k));
