@@ -13,12 +13,15 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
+#include "adapter/json_text.h"
 #include "railstab/v1/job_state.h"
 #include "runner/event_feed.h"
 #include "runner/job_errors.h"
 
 namespace railstab::server {
 namespace {
+
+using jobs::JsonString;
 
 constexpr std::size_t kListedJobs = 200;         // newest jobs in /api/jobs
 constexpr std::size_t kWritesPerPump = 64;       // events written between reads
@@ -32,23 +35,6 @@ std::string Json(const google::protobuf::Message& message) {
   std::string out;
   if (!google::protobuf::util::MessageToJsonString(message, &out, options).ok()) return "null";
   return out;
-}
-
-std::string JsonString(const std::string& text) {
-  std::string out = "\"";
-  for (unsigned char c : text) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-      out += buffer;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
 }
 
 void Error(httplib::Response& res, int status, const std::string& message) {

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "adapter/actuator_conversion.h"
+#include "adapter/json_text.h"
 #include "adapter/time_series_csv.h"
 #include "control/actuator_path.h"
 #include "core/errors.h"
@@ -23,7 +24,6 @@ constexpr std::string_view kDelay = "hil_delay_identification";
 
 
 std::string Cell(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : std::string(); }
-std::string JsonNumber(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : std::string("null"); }
 
 double PhaseDegrees(std::complex<double> h) { return std::arg(h) * 180 / std::numbers::pi; }
 

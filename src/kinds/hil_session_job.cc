@@ -22,6 +22,7 @@
 #include <spdlog/spdlog.h>
 
 #include "adapter/hil_conversion.h"
+#include "adapter/json_text.h"
 #include "adapter/struct_value.h"
 #include "adapter/time_series_csv.h"
 #include "core/errors.h"
@@ -33,22 +34,6 @@ namespace railstab::jobs {
 namespace {
 
 constexpr std::string_view kKind = "hil_session";
-
-std::string JsonNumber(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : std::string("null"); }
-std::string JsonString(std::string_view s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<unsigned>(ch));
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
 
 // One session per rig, process-wide.
 class RigLocks {

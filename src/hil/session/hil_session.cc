@@ -90,7 +90,10 @@ class RtLoop {
       }
     }
     int max_delay = 0;
-    for (int p = 0; p < kPositions; ++p) max_delay = std::max(max_delay, c.DelayCycles(p));
+    for (int p = 0; p < kPositions; ++p) {
+      delay_cycles_[p] = c.DelayCycles(p);
+      max_delay = std::max(max_delay, delay_cycles_[p]);
+    }
     history_len_ = static_cast<std::size_t>(max_delay) + 2;
     fc_history_.assign(history_len_, {});
     int n = 0;
@@ -352,7 +355,7 @@ class RtLoop {
       pr.f_t = std::nan("");
       pr.z = std::nan("");
       double f = 0;
-      const int d = c_.DelayCycles(p);
+      const int d = delay_cycles_[p];
       const double delayed = k >= static_cast<std::uint64_t>(d) ? fc_history_[(k - d) % history_len_][p] : 0.0;
       switch (ch.mode) {
         case ChannelMode::kOff: break;
@@ -547,6 +550,7 @@ class RtLoop {
   std::array<int, kMaxChannels> position_of_cfg_{};
   std::array<std::optional<EmulatedActuator>, 4> emulated_;
   std::array<int, 4> inner_steps_{};
+  std::array<int, 4> delay_cycles_{};
   int n_cfg_ = 0;
   double force_trip_ = 0;
   CmdFrame pending_;
