@@ -370,20 +370,23 @@ TEST_F(HilSessionTest, NotReadyAdapterFailsTheSessionWithoutStart) {
 }
 
 // T12: a 3.5 ms stall in one cycle at 1 kHz: three consecutive overruns;
-// limit 3 faults naming them, limit 5 lets the run end with every cycle.
+// limit 3 faults naming them, limit 5 lets the run end with every cycle. The
+// ratio rule is relaxed: with other tests beside it a shared machine
+// overruns more than 1 % of a second now and then, and that rule is not
+// under test here.
 TEST_F(HilSessionTest, InjectedStallGivesThreeConsecutiveOverruns) {
   StartServer();
   const std::string stall = R"(, "fault_injection": {"stall_at": 0.5, "stall": 0.0035})";
   {
     std::string id, message;
-    ASSERT_EQ(Run(Session("emu", 2, stall, R"("overruns": {"max_lag_periods": 10, "max_consecutive": 3})"), &id,
+    ASSERT_EQ(Run(Session("emu", 2, stall, R"("overruns": {"max_lag_periods": 10, "max_consecutive": 3, "max_ratio": 0.5})"), &id,
                   &message),
               v1::FAILED);
     EXPECT_NE(message.find("3 consecutive overruns (limit 3)"), std::string::npos) << message;
   }
   {
     std::string id, message;
-    ASSERT_EQ(Run(Session("emu", 2, stall, R"("overruns": {"max_lag_periods": 10, "max_consecutive": 5})"), &id,
+    ASSERT_EQ(Run(Session("emu", 2, stall, R"("overruns": {"max_lag_periods": 10, "max_consecutive": 5, "max_ratio": 0.5})"), &id,
                   &message),
               v1::SUCCEEDED)
         << message;
