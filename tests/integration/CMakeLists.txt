@@ -23,8 +23,13 @@ target_compile_definitions(railstab_integration_tests PRIVATE
   RAILSTAB_CLI_BIN="$<TARGET_FILE:railstab>"
   RAILSTAB_EMULATOR_BIN="$<TARGET_FILE:railstab-actuator-emulator>")
 add_dependencies(railstab_integration_tests railstab-server railstab railstab-actuator-emulator)
-gtest_discover_tests(railstab_integration_tests DISCOVERY_TIMEOUT 60
+gtest_discover_tests(railstab_integration_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-HilSessionTest.*"
   PROPERTIES LABELS integration TIMEOUT 120)
+# The HIL sessions run at 1 kHz against the wall clock, with rules on late
+# wakes and overruns: alone, never beside another test (a headless browser
+# beside them made a 1 kHz loop overrun 5 cycles in a row).
+gtest_discover_tests(railstab_integration_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "HilSessionTest.*"
+  PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
 
 # Hardware in the loop: the real actuator emulator on loopback, driven by a
 # master written on the codec. Needs neither the server nor gRPC.
