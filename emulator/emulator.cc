@@ -294,6 +294,10 @@ int Emulator::Run(const std::atomic<bool>& stop) {
       OnEvent(e, now);
       Flush();
       LogState();
+      // Lockstep: a CMD is one cycle, and the cycle's tick (health, trips,
+      // the fault schedule) runs before the next CMD, however fast the
+      // master answers.
+      if (options_.lockstep && e == SlaveEvent::kCmd) break;
     }
     now = MonotonicNs();
     // Delayed CMDs reach the actuator when they are due.

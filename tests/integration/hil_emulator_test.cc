@@ -457,6 +457,9 @@ TEST(HilEmulator, RealTimeImpairmentsMatchStats) {
   job.session_id = 0xC0FFEE;
   job.expected_rig_id = MakeRigId("emulator");
   job.config = OneChannel();
+  // The test thread is not real-time: on a loaded machine it can sleep past
+  // 20 cycles, and this test is about the counters, not the watchdog.
+  job.config.adapter_watchdog_cycles = 500;
   job.max_meas_age = 1000;  // delayed MEAS are counted as received, not late
   std::string error;
   ASSERT_TRUE(link.Open(job, &error)) << error << emulator.Log();
