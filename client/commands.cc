@@ -4,11 +4,13 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <thread>
 
 #include <fmt/format.h>
 
+#include "adapter/design_export.h"
 #include "adapter/hil_conversion.h"
 #include "adapter/spec_json.h"
 #include "core/errors.h"
@@ -252,6 +254,23 @@ int FetchCommand(const ConnectionOptions& options, const std::string& job_id,
   for (const std::string& name : FetchResults(connection, job_id, out)) {
     std::printf("%s\n", (out / name).string().c_str());
   }
+  return kExitOk;
+}
+
+int ExportCommand(const ConnectionOptions& options, const std::string& job_id,
+                  const std::string& as, const std::filesystem::path& out) {
+  Connection connection = Connection::Open(options);
+  const v1::Job job = GetJob(connection, job_id, true);
+  const std::string json = jobs::ToJson(jobs::ExportDesign(job, as)) + "\n";
+  if (out.empty()) {
+    std::fputs(json.c_str(), stdout);
+    return kExitOk;
+  }
+  std::ofstream file(out, std::ios::binary | std::ios::trunc);
+  file << json;
+  file.close();
+  if (!file) throw std::runtime_error(fmt::format("cannot write {}", out.string()));
+  std::printf("%s\n", out.string().c_str());
   return kExitOk;
 }
 

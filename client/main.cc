@@ -91,6 +91,15 @@ int main(int argc, char** argv) {
   AddConnection(estop_cmd, connection, true);
   estop_cmd->add_flag("--json", json, "print one JSON object on stdout");
 
+  std::string export_as;
+  std::filesystem::path export_out;
+  auto* export_cmd = app.add_subcommand(
+      "export", "a finished optimisation's selected design as a ready spec (--as vehicle_simulation)");
+  export_cmd->add_option("id", job_id, "optimisation job id")->required();
+  export_cmd->add_option("--as", export_as, "kind of the spec: vehicle_simulation")->required();
+  export_cmd->add_option("--out", export_out, "write the spec here (default: stdout)");
+  AddConnection(export_cmd, connection, true);
+
   LatencyCheckOptions latency;
   auto* hil_cmd = app.add_subcommand("hil", "hardware-in-the-loop tools");
   hil_cmd->require_subcommand(1);
@@ -126,6 +135,7 @@ int main(int argc, char** argv) {
     if (*fetch_cmd) code = FetchCommand(connection, job_id, out);
     if (*health_cmd) code = HealthCommand(connection, timeout_s);
     if (*estop_cmd) code = EmergencyStopCommand(connection, job_id, reason, json);
+    if (*export_cmd) code = ExportCommand(connection, job_id, export_as, export_out);
   } catch (...) {
     code = ReportError(std::current_exception());
   }

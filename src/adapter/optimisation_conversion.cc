@@ -48,6 +48,30 @@ OptimisationConfig ConvertOptimisation(std::string_view prefix, const v1::Optimi
     config.reference_point = std::array<double, 2>{o.reference_point(0), o.reference_point(1)};
   }
   if (o.has_reference_factor()) config.reference_factor = o.reference_factor();
+  config.separate_gains = o.separate_gains();
+  if (!config.separate_gains) {
+    for (const auto* r : {&o.kp_yaw_range(), &o.ki_yaw_range(), &o.kd_yaw_range()}) {
+      if (!r->empty()) {
+        throw InvalidArgument(fmt::format("{} is set but {} is false: the yaw ranges are the "
+                                          "bounds of the separate yaw gains",
+                                          f(r == &o.kp_yaw_range()   ? "kp_yaw_range"
+                                            : r == &o.ki_yaw_range() ? "ki_yaw_range"
+                                                                     : "kd_yaw_range"),
+                                          f("separate_gains")));
+      }
+    }
+  }
+  config.kp_yaw_range = ConvertRange(f("kp_yaw_range"), o.kp_yaw_range(), config.kp_yaw_range);
+  config.ki_yaw_range = ConvertRange(f("ki_yaw_range"), o.ki_yaw_range(), config.ki_yaw_range);
+  config.kd_yaw_range = ConvertRange(f("kd_yaw_range"), o.kd_yaw_range(), config.kd_yaw_range);
+  if (o.has_min_damping_ratio()) config.min_damping_ratio = o.min_damping_ratio();
+  if (o.has_max_spectral_radius()) config.max_spectral_radius = o.max_spectral_radius();
+  if (o.has_max_stroke()) config.max_stroke = o.max_stroke();
+  if (o.has_max_coil_force()) config.max_coil_force = o.max_coil_force();
+  config.training_seeds.assign(o.training_seeds().begin(), o.training_seeds().end());
+  config.aggregate =
+      o.robust_aggregate() == v1::WORST ? RobustAggregate::kWorst : RobustAggregate::kMean;
+  config.validation_seeds.assign(o.validation_seeds().begin(), o.validation_seeds().end());
   return config;
 }
 
@@ -68,13 +92,17 @@ OptimisationConfig ValidatedOptimisation(std::string_view prefix, const v1::Opti
   if (config.objective_mode == ObjectiveMode::kTimeDomain) {
     const double evaluations = static_cast<double>(config.population) *
                                (static_cast<double>(config.generations) + 1);
-    const double samples = evaluations * static_cast<double>(SampleCount(config.case_config));
+    const double seeds = static_cast<double>(config.TrainingSeeds().size());
+    const double samples =
+        evaluations * seeds * static_cast<double>(SampleCount(config.case_config));
     if (samples > limits.max_simulated_samples) {
       throw ResourceExhausted(fmt::format(
-          "{} x ({} + 1) x samples of {} = {:.3g} simulated samples; this server allows at "
-          "most {:.3g} (use fewer candidates, a shorter case or objective_mode SPECTRAL)",
-          JoinField(prefix, "population"), JoinField(prefix, "generations"), case_field,
-          samples, limits.max_simulated_samples));
+          "{} x ({} + 1) x {} ({}) x samples of {} = {:.3g} simulated samples; this server "
+          "allows at most {:.3g} (use fewer candidates or seeds, a shorter case or "
+          "objective_mode SPECTRAL)",
+          JoinField(prefix, "population"), JoinField(prefix, "generations"),
+          JoinField(prefix, "training_seeds"), seeds, case_field, samples,
+          limits.max_simulated_samples));
     }
   }
   return config;

@@ -36,12 +36,26 @@ void WriteFrequencyResponseCsv(std::ostream& out, const std::vector<FrequencyRes
 }
 
 void WriteParetoCsv(std::ostream& out, const std::vector<ParetoPoint>& points) {
-  out << "kp,ki,kd,y_s,phi_s\n";
+  out << "kp,ki,kd,y_s,phi_s,kp_yaw,ki_yaw,kd_yaw,least_damping_ratio,least_damping_hz,"
+         "spectral_radius,max_stroke,max_coil_force\n";
   fmt::memory_buffer line;
   for (const ParetoPoint& p : points) {
     line.clear();
-    fmt::format_to(std::back_inserter(line), "{},{},{},{},{}\n", p.kp, p.ki, p.kd, p.y_s,
-                   p.phi_s);
+    fmt::format_to(std::back_inserter(line), "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.kp,
+                   p.ki, p.kd, p.y_s, p.phi_s, p.kp_yaw, p.ki_yaw, p.kd_yaw,
+                   p.least_damping_ratio, p.least_damping_hz, p.spectral_radius, p.max_stroke,
+                   p.max_coil_force);
+    Put(out, line);
+  }
+}
+
+void WriteValidationCsv(std::ostream& out, const std::vector<SeedRun>& runs) {
+  out << "seed,y_s,phi_s,max_stroke,max_coil_force,actuator_force_rms\n";
+  fmt::memory_buffer line;
+  for (const SeedRun& r : runs) {
+    line.clear();
+    fmt::format_to(std::back_inserter(line), "{},{},{},{},{},{}\n", r.seed, r.y_s, r.phi_s,
+                   r.max_stroke, r.max_coil_force, r.actuator_force_rms);
     Put(out, line);
   }
 }

@@ -20,6 +20,8 @@ void WriteFrequencyResponseCsv(std::ostream& out, const std::vector<FrequencyRes
 // pareto.csv: kp,ki,kd,y_s,phi_s (the final non-dominated set, by increasing y_s)
 void WriteParetoCsv(std::ostream& out, const std::vector<ParetoPoint>& points);
 // generations.csv: generation,evaluations,hypervolume,best_y_s,best_phi_s,elapsed_s
+// validation.csv: the selected design on each validation seed.
+void WriteValidationCsv(std::ostream& out, const std::vector<SeedRun>& runs);
 void WriteGenerationsCsv(std::ostream& out, const std::vector<GenerationRow>& rows);
 
 }  // namespace railstab::jobs

@@ -1,6 +1,9 @@
 #include "adapter/summary_conversion.h"
 
 #include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
 
 namespace railstab::jobs {
 
@@ -80,6 +83,51 @@ v1::OptimisationSummary ToProto(const FinalReport& r, ObjectiveMode mode, int ge
     selected->set_y_s(r.selected.y_s);
     selected->set_phi_s(r.selected.phi_s);
     selected->set_rule(r.selection_rule);
+    selected->set_kp_yaw(r.selected.kp_yaw);
+    selected->set_ki_yaw(r.selected.ki_yaw);
+    selected->set_kd_yaw(r.selected.kd_yaw);
+    selected->set_least_damping_ratio(r.selected.least_damping_ratio);
+    selected->set_least_damping_hz(r.selected.least_damping_hz);
+    selected->set_spectral_radius(r.selected.spectral_radius);
+    selected->set_max_stroke(r.selected.max_stroke);
+    selected->set_max_coil_force(r.selected.max_coil_force);
+  }
+  if (r.validation) {
+    const ValidationReport& v = *r.validation;
+    v1::OptimisationValidation* p = out.mutable_validation();
+    p->set_seeds(static_cast<uint32_t>(v.runs.size()));
+    p->set_mean_y_s(v.mean_y_s);
+    p->set_std_y_s(v.std_y_s);
+    p->set_min_y_s(v.min_y_s);
+    p->set_max_y_s(v.max_y_s);
+    p->set_mean_phi_s(v.mean_phi_s);
+    p->set_std_phi_s(v.std_phi_s);
+    p->set_min_phi_s(v.min_phi_s);
+    p->set_max_phi_s(v.max_phi_s);
+    p->set_training_y_s(v.training_y_s);
+    p->set_training_phi_s(v.training_phi_s);
+  }
+  if (r.has_least_violation) {
+    const ParetoPoint& q = r.least_violation_point;
+    v1::LeastViolation* p = out.mutable_least_violation();
+    p->set_violation(r.least_violation);
+    p->set_kp(q.kp);
+    p->set_ki(q.ki);
+    p->set_kd(q.kd);
+    p->set_kp_yaw(q.kp_yaw);
+    p->set_ki_yaw(q.ki_yaw);
+    p->set_kd_yaw(q.kd_yaw);
+    p->set_unstable_poles(static_cast<uint32_t>(r.least_violation_unstable_poles));
+    p->set_margin_roots(static_cast<uint32_t>(r.least_violation_margin_roots));
+    p->set_least_damping_ratio(q.least_damping_ratio);
+    p->set_least_damping_hz(q.least_damping_hz);
+    p->set_spectral_radius(q.spectral_radius);
+    out.set_note(fmt::format(
+        "no candidate met the constraints; the least violation found was {:.6g} ({} unstable "
+        "root(s), {} root(s) outside the margin region; least damping ratio {:.4g} at {:.3g} "
+        "Hz, spectral radius {:.9f})",
+        r.least_violation, r.least_violation_unstable_poles, r.least_violation_margin_roots,
+        q.least_damping_ratio, q.least_damping_hz, q.spectral_radius));
   }
   out.set_evaluations(static_cast<uint32_t>(r.evaluations));  // <= ServiceLimits::max_evaluations
   out.set_hypervolume(r.hypervolume);
@@ -103,6 +151,13 @@ v1::ParetoFront ToProto(const GenerationReport& r) {
     point->set_kd(p.kd);
     point->set_y_s(p.y_s);
     point->set_phi_s(p.phi_s);
+    point->set_kp_yaw(p.kp_yaw);
+    point->set_ki_yaw(p.ki_yaw);
+    point->set_kd_yaw(p.kd_yaw);
+    if (!std::isnan(p.least_damping_ratio)) {
+      point->set_least_damping_ratio(p.least_damping_ratio);
+      point->set_least_damping_hz(p.least_damping_hz);
+    }
   }
   out.set_evaluations(r.evaluations);
   out.set_hypervolume(r.hypervolume);

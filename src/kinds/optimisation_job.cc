@@ -40,6 +40,11 @@ void WriteResults(const PidOptimisation& run, const OptimisationConfig& config,
   context.WriteResultFile("generations.csv", [&](std::ostream& out) {
     WriteGenerationsCsv(out, result.generations);
   });
+  if (result.validation) {
+    context.WriteResultFile("validation.csv", [&](std::ostream& out) {
+      WriteValidationCsv(out, result.validation->runs);
+    });
+  }
   v1::Summary summary;
   *summary.mutable_optimisation() =
       ToProto(result, config.objective_mode, run.generation(), run.Done());
@@ -50,6 +55,16 @@ void WriteResults(const PidOptimisation& run, const OptimisationConfig& config,
                                   run.generation(), config.generations, result.pareto.size(),
                                   result.hypervolume, result.evaluations, result.exact_checks,
                                   result.screen_fallbacks, result.screen_errors_caught));
+  if (result.has_least_violation) context.Log("warn", summary.optimisation().note());
+  if (result.validation) {
+    const ValidationReport& v = *result.validation;
+    context.Log("info", fmt::format("selected design on {} validation seed(s): y_s {:.4g} +- "
+                                    "{:.2g} mm (training {:.4g}), phi_s {:.4g} +- {:.2g} mrad "
+                                    "(training {:.4g})",
+                                    v.runs.size(), 1e3 * v.mean_y_s, 1e3 * v.std_y_s,
+                                    1e3 * v.training_y_s, 1e3 * v.mean_phi_s,
+                                    1e3 * v.std_phi_s, 1e3 * v.training_phi_s));
+  }
 }
 
 class OptimisationJob final : public JobKind {

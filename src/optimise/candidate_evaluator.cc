@@ -1,13 +1,29 @@
 #include "optimise/candidate_evaluator.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "model/linear_bogie.h"
-#include "optimise/exact_stability.h"
 #include "solve/continuous_plant.h"
+#include "solve/linear_simulation.h"
 #include "solve/sampled_data.h"
 
 namespace railstab {
+
+namespace {
+
+LinearSimulationConfig WithSeed(LinearSimulationConfig c, std::uint64_t seed) {
+  c.track.spectrum.seed = seed;
+  return c;
+}
+
+}  // namespace
+
+double ConstraintViolation(int unstable_poles, int margin_roots, double actuator_excess) {
+  if (unstable_poles > 0) return 1e6 * unstable_poles;
+  if (margin_roots > 0) return 1e3 * margin_roots;
+  return std::min(actuator_excess, 999.0);
+}
 
 struct CandidateEvaluator::Parts {
   OptimisationConfig config;
@@ -15,8 +31,11 @@ struct CandidateEvaluator::Parts {
   LinearBogie bogie;
   ContinuousPlant plant;
   DiscretePlant discrete;
+  ScreenRegion region;
   StabilityScreen screen;
-  std::optional<LinearSimulationCase> simulation;
+  std::optional<StabilityScreen> margin_screen;
+  // One case per training seed (TIME_DOMAIN).
+  std::vector<std::unique_ptr<LinearSimulationCase>> simulations;
   std::optional<SpectralObjectives> spectral;
 
   explicit Parts(const OptimisationConfig& c)
@@ -26,9 +45,21 @@ struct CandidateEvaluator::Parts {
               "optimisation.case.bogie"),
         plant(MakePlant(bogie, c.case_config.actuator)),
         discrete(Discretise(plant, c.case_config.sample_time, base.delay)),
+        region{c.min_damping_ratio, c.max_spectral_radius},
         screen(plant, discrete, base, c.case_config.bogie.actuator_lever_arm) {
+    if (c.separate_gains) base.shared_gains = false;
+    if (c.has_margin()) {
+      margin_screen.emplace(plant, discrete, base, c.case_config.bogie.actuator_lever_arm, region);
+    }
     if (c.objective_mode == ObjectiveMode::kTimeDomain) {
-      simulation.emplace(c.case_config);
+      if (c.training_seeds.empty()) {
+        simulations.push_back(std::make_unique<LinearSimulationCase>(c.case_config));
+      } else {
+        for (const std::uint64_t seed : c.training_seeds) {
+          simulations.push_back(
+              std::make_unique<LinearSimulationCase>(WithSeed(c.case_config, seed)));
+        }
+      }
     } else {
       const SpectralIrregularityConfig& t = c.case_config.track.spectrum;
       spectral.emplace(discrete, base, c.case_config.bogie.actuator_lever_arm, c.case_config.speed,
@@ -36,6 +67,15 @@ struct CandidateEvaluator::Parts {
                        SpectralBand{t.spectrum, t.min_wavelength, t.max_wavelength,
                                     t.amplitude_scale});
     }
+  }
+
+  double lever_arm() const { return config.case_config.bogie.actuator_lever_arm; }
+
+  // Combines per-seed objectives: the mean, or the worst of each.
+  std::array<double, 2> Combine(std::array<double, 2> sum, std::array<double, 2> worst,
+                                std::size_t n) const {
+    if (config.aggregate == RobustAggregate::kWorst) return worst;
+    return {sum[0] / static_cast<double>(n), sum[1] / static_cast<double>(n)};
   }
 };
 
@@ -45,46 +85,110 @@ CandidateEvaluator::CandidateEvaluator(const OptimisationConfig& config)
 CandidateEvaluator::~CandidateEvaluator() = default;
 
 const StabilityScreen& CandidateEvaluator::screen() const { return parts_->screen; }
+const ScreenRegion& CandidateEvaluator::region() const { return parts_->region; }
 
 ControllerConfig CandidateEvaluator::Controller(const Decision& x) const {
   ControllerConfig c = parts_->base;
   c.lateral = {x[0], x[1], x[2]};
+  if (parts_->config.separate_gains) c.yaw = {x[3], x[4], x[5]};
   return c;
 }
 
 std::array<double, 2> CandidateEvaluator::Objectives(const Decision& x) const {
   const ControllerConfig c = Controller(x);
   if (parts_->spectral) return parts_->spectral->Evaluate(c.lateral, c.yaw_gains());
-  return parts_->simulation->Objectives(c);
+  std::array<double, 2> sum{0, 0}, worst{0, 0};
+  for (const auto& sim : parts_->simulations) {
+    const std::array<double, 2> f = sim->Objectives(c);
+    for (int j = 0; j < 2; ++j) {
+      sum[j] += f[j];
+      // A NaN propagates: never the better of a comparison.
+      worst[j] = std::isnan(f[j]) || std::isnan(worst[j]) ? NAN : std::max(worst[j], f[j]);
+    }
+  }
+  return parts_->Combine(sum, worst, parts_->simulations.size());
 }
 
-bool CandidateEvaluator::ExactlyStable(const Decision& x) const {
-  return ExactStability(parts_->plant, parts_->discrete, Controller(x),
-                        parts_->config.case_config.bogie.actuator_lever_arm)
-      .stable;
+ExactVerdict CandidateEvaluator::Exact(const Decision& x) const {
+  return ExactStability(parts_->plant, parts_->discrete, Controller(x), parts_->lever_arm(),
+                        parts_->region);
+}
+
+bool CandidateEvaluator::ExactlyFeasible(const ExactVerdict& v) const {
+  return v.stable && (!parts_->config.has_margin() || v.outside_region == 0);
 }
 
 Evaluation CandidateEvaluator::Evaluate(const Decision& x) const {
+  const Parts& p = *parts_;
   const ControllerConfig c = Controller(x);
   Evaluation e;
-  const ScreenVerdict v = parts_->screen.Check(c.lateral, c.yaw_gains());
-  if (v.decided) {
-    e.feasible = v.stable;
-    e.unstable_poles = v.unstable_poles;
-  } else {
-    const ExactVerdict exact = ExactStability(parts_->plant, parts_->discrete, c,
-                                              parts_->config.case_config.bogie.actuator_lever_arm);
+  std::optional<ExactVerdict> exact;
+  auto exact_verdict = [&]() -> const ExactVerdict& {
+    if (!exact) exact = Exact(x);
     e.exact = true;
-    e.feasible = exact.stable;
-    e.unstable_poles = exact.unstable_poles;
+    return *exact;
+  };
+  const ScreenVerdict v = p.screen.Check(c.lateral, c.yaw_gains());
+  e.unstable_poles = v.decided ? v.unstable_poles : exact_verdict().unstable_poles;
+  if (e.unstable_poles > 0) {
+    e.violation = ConstraintViolation(e.unstable_poles, 0, 0);
+    return e;
   }
-  if (!e.feasible) return e;
-  e.objectives = Objectives(x);
+  if (p.margin_screen) {
+    const ScreenVerdict m = p.margin_screen->Check(c.lateral, c.yaw_gains());
+    e.margin_roots = m.decided ? m.unstable_poles : exact_verdict().outside_region;
+    if (e.margin_roots > 0) {
+      e.violation = ConstraintViolation(0, e.margin_roots, 0);
+      return e;
+    }
+  }
+  if (p.spectral) {
+    e.objectives = p.spectral->Evaluate(c.lateral, c.yaw_gains());
+  } else if (!p.config.has_actuator_constraints()) {
+    e.objectives = Objectives(x);
+  } else {
+    std::array<double, 2> sum{0, 0}, worst{0, 0};
+    for (const auto& sim : p.simulations) {
+      const LinearSimulationSummary s = sim->Summarise(c);
+      const std::array<double, 2> f{s.y_s, s.phi_s};
+      for (int j = 0; j < 2; ++j) {
+        sum[j] += f[j];
+        worst[j] = std::isnan(f[j]) || std::isnan(worst[j]) ? NAN : std::max(worst[j], f[j]);
+      }
+      e.max_stroke = std::max(e.max_stroke, s.limits.max_stroke);
+      e.max_coil_force = std::max(e.max_coil_force, s.limits.max_coil_force);
+    }
+    e.objectives = p.Combine(sum, worst, p.simulations.size());
+  }
   if (!std::isfinite(e.objectives[0]) || !std::isfinite(e.objectives[1])) {
-    e.feasible = false;
     e.unstable_poles = std::max(e.unstable_poles, 1);
+    e.violation = ConstraintViolation(e.unstable_poles, 0, 0);
+    return e;
   }
+  double excess = 0;
+  if (p.config.max_stroke) excess += std::max(0.0, e.max_stroke / *p.config.max_stroke - 1);
+  if (p.config.max_coil_force) {
+    excess += std::max(0.0, e.max_coil_force / *p.config.max_coil_force - 1);
+  }
+  if (excess > 0 || !std::isfinite(excess)) {
+    e.violation = std::isfinite(excess) ? ConstraintViolation(0, 0, excess) : 999.0;
+    if (e.violation <= 0) e.violation = 1e-12;  // an excess too small to print still counts
+    return e;
+  }
+  e.feasible = true;
   return e;
+}
+
+std::vector<SeedRun> RunOnSeeds(const OptimisationConfig& config, const ControllerConfig& design,
+                                const std::vector<std::uint64_t>& seeds) {
+  std::vector<SeedRun> out;
+  for (const std::uint64_t seed : seeds) {
+    const LinearSimulationCase sim(WithSeed(config.case_config, seed));
+    const LinearSimulationSummary s = sim.Summarise(design);
+    out.push_back({seed, s.y_s, s.phi_s, s.limits.max_stroke, s.limits.max_coil_force,
+                   s.actuator_force_rms});
+  }
+  return out;
 }
 
 }  // namespace railstab

@@ -1,10 +1,14 @@
-// Checkpoint text format (version 1), one record per line, doubles as exact
+// Checkpoint text format (version 2), one record per line, doubles as exact
 // hexadecimal floats so that a resumed run continues bit for bit:
-//   railstab-optimisation-checkpoint 1
+//   railstab-optimisation-checkpoint 2
 //   generation G evaluations E elapsed S
 //   rng <std::mt19937 state, 625 numbers>
-//   population N        then N lines: kp ki kd f0 f1 feasible verified poles
+//   population N        then N lines: x0 .. x5 f0 f1 feasible verified poles
+//                       violation margin_roots stroke coil damping damping_hz radius
 //   history H           then H lines: generation evaluations hv y_s phi_s elapsed
+// Version 1 (before constraints) is still read: population lines
+// kp ki kd f0 f1 feasible verified poles; an infeasible member's objectives
+// are then re-derived from its poles by the optimiser.
 // Parse() reads tokens separated by white space and rejects anything else:
 // integers out of their type's range, numbers with trailing characters,
 // counts N and H that the rest of the text cannot hold (each record needs
@@ -83,12 +87,16 @@ std::size_t ReadCount(std::istream& in, std::string_view what, std::size_t token
 }  // namespace
 
 std::string Checkpoint::Serialise() const {
-  std::string out = fmt::format("{} 1\ngeneration {} evaluations {} elapsed {:a}\nrng {}\n",
+  std::string out = fmt::format("{} 2\ngeneration {} evaluations {} elapsed {:a}\nrng {}\n",
                                 kMagic, generation, evaluations, elapsed_s, rng_state);
   out += fmt::format("population {}\n", population.size());
   for (const Individual& i : population) {
-    out += fmt::format("{:a} {:a} {:a} {:a} {:a} {} {} {}\n", i.x[0], i.x[1], i.x[2], i.f[0],
-                       i.f[1], i.feasible ? 1 : 0, i.verified ? 1 : 0, i.unstable_poles);
+    out += fmt::format("{:a} {:a} {:a} {:a} {:a} {:a} {:a} {:a} {} {} {} {:a} {} {:a} {:a} {:a} "
+                       "{:a} {:a}\n",
+                       i.x[0], i.x[1], i.x[2], i.x[3], i.x[4], i.x[5], i.f[0], i.f[1],
+                       i.feasible ? 1 : 0, i.verified ? 1 : 0, i.unstable_poles, i.violation,
+                       i.margin_roots, i.max_stroke, i.max_coil_force, i.least_damping_ratio,
+                       i.least_damping_hz, i.spectral_radius);
   }
   out += fmt::format("history {}\n", history.size());
   for (const GenerationRow& r : history) {
@@ -102,7 +110,13 @@ Checkpoint Checkpoint::Parse(const std::string& text) {
   std::istringstream in(text);
   Checkpoint c;
   Expect(in, kMagic);
-  Expect(in, "1");
+  std::string version;
+  in >> version;
+  if (version != "1" && version != "2") {
+    throw InvalidArgument(fmt::format("checkpoint: version 1 or 2 expected, got \"{}\"", version));
+  }
+  const bool v1 = version == "1";
+  c.version = v1 ? 1 : 2;
   Expect(in, "generation");
   c.generation = ReadInt<int>(in);
   Expect(in, "evaluations");
@@ -114,13 +128,21 @@ Checkpoint Checkpoint::Parse(const std::string& text) {
   std::getline(in, line);
   c.rng_state = line.empty() ? line : line.substr(1);
   Expect(in, "population");
-  c.population.resize(ReadCount(in, "population", 8, text.size()));
+  c.population.resize(ReadCount(in, "population", v1 ? 8 : 18, text.size()));
   for (Individual& i : c.population) {
-    for (double& x : i.x) x = ReadDouble(in);
+    for (int j = 0; j < (v1 ? 3 : kMaxVariables); ++j) i.x[j] = ReadDouble(in);
     for (double& f : i.f) f = ReadDouble(in);
     i.feasible = ReadInt<int>(in) != 0;
     i.verified = ReadInt<int>(in) != 0;
     i.unstable_poles = ReadInt<int>(in);
+    if (v1) continue;
+    i.violation = ReadDouble(in);
+    i.margin_roots = ReadInt<int>(in);
+    i.max_stroke = ReadDouble(in);
+    i.max_coil_force = ReadDouble(in);
+    i.least_damping_ratio = ReadDouble(in);
+    i.least_damping_hz = ReadDouble(in);
+    i.spectral_radius = ReadDouble(in);
   }
   Expect(in, "history");
   c.history.resize(ReadCount(in, "history", 6, text.size()));

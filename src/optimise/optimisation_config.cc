@@ -1,5 +1,7 @@
 #include "optimise/optimisation_config.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "core/errors.h"
@@ -16,6 +18,21 @@ ObjectiveMode ParseObjectiveMode(std::string_view field, std::string_view name) 
 
 std::string_view ObjectiveModeName(ObjectiveMode mode) {
   return mode == ObjectiveMode::kSpectral ? "SPECTRAL" : "TIME_DOMAIN";
+}
+
+std::vector<std::uint64_t> OptimisationConfig::TrainingSeeds() const {
+  if (!training_seeds.empty()) return training_seeds;
+  return {case_config.track.spectrum.seed};
+}
+
+RobustAggregate ParseRobustAggregate(std::string_view field, std::string_view name) {
+  if (name == "MEAN") return RobustAggregate::kMean;
+  if (name == "WORST") return RobustAggregate::kWorst;
+  throw InvalidArgument(fmt::format("{} must be MEAN or WORST, got \"{}\"", field, name));
+}
+
+std::string_view RobustAggregateName(RobustAggregate aggregate) {
+  return aggregate == RobustAggregate::kWorst ? "WORST" : "MEAN";
 }
 
 namespace {
@@ -71,6 +88,62 @@ void OptimisationConfig::Validate(std::string_view prefix,
   ValidateRange(f("kp_range"), kp_range);
   ValidateRange(f("ki_range"), ki_range);
   ValidateRange(f("kd_range"), kd_range);
+  if (separate_gains) {
+    ValidateRange(f("kp_yaw_range"), kp_yaw_range);
+    ValidateRange(f("ki_yaw_range"), ki_yaw_range);
+    ValidateRange(f("kd_yaw_range"), kd_yaw_range);
+  }
+  RequireInRange(f("min_damping_ratio"), min_damping_ratio, 0, 0.9);
+  if (!(max_spectral_radius > 0 && max_spectral_radius <= 1)) {
+    throw InvalidArgument(fmt::format("{} must be in (0, 1], got {}", f("max_spectral_radius"),
+                                      max_spectral_radius));
+  }
+  if (has_actuator_constraints()) {
+    if (case_config.actuator.model != ActuatorModel::kInertial) {
+      throw InvalidArgument(fmt::format(
+          "{} and {} constrain INERTIAL actuators; {} is not INERTIAL", f("max_stroke"),
+          f("max_coil_force"), f("case.actuator.model")));
+    }
+    if (objective_mode != ObjectiveMode::kTimeDomain) {
+      throw InvalidArgument(fmt::format(
+          "{} and {} are peaks of the time-domain run: {} must be TIME_DOMAIN",
+          f("max_stroke"), f("max_coil_force"), f("objective_mode")));
+    }
+    if (max_stroke) RequireInRange(f("max_stroke"), *max_stroke, 1e-6, 10);
+    if (max_coil_force) RequireInRange(f("max_coil_force"), *max_coil_force, 1e-3, 1e7);
+  }
+  if (!training_seeds.empty()) {
+    if (objective_mode != ObjectiveMode::kTimeDomain) {
+      throw InvalidArgument(fmt::format(
+          "{} needs {} TIME_DOMAIN: SPECTRAL objectives are already expectations over all "
+          "track realisations",
+          f("training_seeds"), f("objective_mode")));
+    }
+    if (case_config.track.source != TrackConfig::Source::kSpectrum) {
+      throw InvalidArgument(fmt::format("{} needs {} to be a spectrum, not a file",
+                                        f("training_seeds"), f("case.track")));
+    }
+  }
+  if (!validation_seeds.empty() && case_config.track.source != TrackConfig::Source::kSpectrum) {
+    throw InvalidArgument(fmt::format("{} needs {} to be a spectrum, not a file",
+                                      f("validation_seeds"), f("case.track")));
+  }
+  for (const auto* seeds : {&training_seeds, &validation_seeds}) {
+    const std::string_view name = seeds == &training_seeds ? "training_seeds" : "validation_seeds";
+    if (seeds->size() > static_cast<std::size_t>(limits.max_seeds)) {
+      throw ResourceExhausted(fmt::format("{} has {} seeds; this server allows at most {}",
+                                          f(name), seeds->size(), limits.max_seeds));
+    }
+  }
+  const std::vector<std::uint64_t> trained = TrainingSeeds();
+  for (const std::uint64_t v : validation_seeds) {
+    if (std::find(trained.begin(), trained.end(), v) != trained.end()) {
+      throw InvalidArgument(fmt::format(
+          "{} must differ from the training seeds ({}, out of sample); both hold {}",
+          f("validation_seeds"),
+          training_seeds.empty() ? f("case.track.spectrum.seed") : f("training_seeds"), v));
+    }
+  }
   RequireInRange(f("crossover_probability"), crossover_probability, 0, 1);
   RequireInRange(f("crossover_distribution"), crossover_distribution, 1, 100);
   RequireInRange(f("mutation_probability"), mutation_probability, 0, 1);

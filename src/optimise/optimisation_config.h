@@ -1,19 +1,23 @@
 // Settings of a multi-objective PID optimisation (paper §4.2-4.3; issue 4):
 // NSGA-II over the shared gains (kp, ki, kd) of the case's controller,
-// minimising y_s (m) and phi_s (rad) of eq. (11).
+// minimising y_s (m) and phi_s (rad) of eq. (11), under constraints
+// (stability; optionally damping and spectral-radius margins and actuator
+// stroke and coil force) handled by constrained domination.
 //
 // The decision vector x = (kp, ki, kd) is in the controller's scaled units
 // (N/mm, N/(mm s), N s/mm with the default measurement scales) and is applied
 // to the lateral channel and, when the case's controller has shared_gains, to
 // the yaw channel as well; with shared_gains false the yaw gains of the case
-// stay fixed. Everything else of the case's controller (scales, derivative
-// filter, delay) is kept.
+// stay fixed. With separate_gains, x = (kp, ki, kd, kp_yaw, ki_yaw, kd_yaw):
+// six variables, lateral and yaw channels each their own. Everything else of
+// the case's controller (scales, derivative filter, delay) is kept.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
+#include <vector>
 
 #include "solve/linear_simulation.h"
 
@@ -32,8 +36,14 @@ struct GainRange {
   double hi = 200;
 };
 
+// How the objectives over several track realisations combine.
+enum class RobustAggregate { kMean, kWorst };
+RobustAggregate ParseRobustAggregate(std::string_view field, std::string_view name);
+std::string_view RobustAggregateName(RobustAggregate aggregate);
+
 struct OptimisationLimits {
   std::uint64_t max_evaluations = 2'000'000;  // population * (generations + 1)
+  int max_seeds = 64;                          // training_seeds, validation_seeds
   int max_population = 20'000;
 };
 
@@ -45,6 +55,32 @@ struct OptimisationConfig {
   std::uint64_t seed = 1;
   GainRange kp_range, ki_range, kd_range;
   ObjectiveMode objective_mode = ObjectiveMode::kTimeDomain;
+
+  // Six variables: the yaw channel's own gains in these ranges.
+  bool separate_gains = false;
+  GainRange kp_yaw_range, ki_yaw_range, kd_yaw_range;
+
+  // Constraints (feasible = all met). Every closed-loop mode's damping ratio
+  // >= min_damping_ratio (0: none) and spectral radius <= max_spectral_radius
+  // (1: stability alone); peak actuator stroke (m) and coil force (N) over
+  // the run(s), INERTIAL actuators and TIME_DOMAIN only.
+  double min_damping_ratio = 0;
+  double max_spectral_radius = 1;
+  std::optional<double> max_stroke, max_coil_force;
+
+  // Robust objectives: the case is run on each of these track seeds and the
+  // objectives combined by `aggregate` (TIME_DOMAIN); empty: the case's own
+  // track. validation_seeds: the selected design is run on each afterwards
+  // (out of sample) and the spread reported.
+  std::vector<std::uint64_t> training_seeds;
+  RobustAggregate aggregate = RobustAggregate::kMean;
+  std::vector<std::uint64_t> validation_seeds;
+
+  // training_seeds, or the case's own seed.
+  std::vector<std::uint64_t> TrainingSeeds() const;
+  int variables() const { return separate_gains ? 6 : 3; }
+  bool has_margin() const { return min_damping_ratio > 0 || max_spectral_radius < 1; }
+  bool has_actuator_constraints() const { return max_stroke || max_coil_force; }
 
   // NSGA-II operators, defaults equal to pagmo::nsga2's (2.18): SBX crossover
   // probability cr and distribution index eta_c, polynomial mutation

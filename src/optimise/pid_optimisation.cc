@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -42,7 +43,8 @@ struct PidOptimisation::State {
   OptimisationConfig config;
   CandidateEvaluator evaluator;
   int threads = 1;
-  std::array<double, 2> reference{0, 0}, penalty{0, 0};
+  int n_var = 3;
+  std::array<double, 2> reference{0, 0};
   std::pair<std::vector<double>, std::vector<double>> bounds;
   std::mt19937 rng;
   std::vector<Individual> population;
@@ -57,28 +59,45 @@ struct PidOptimisation::State {
   explicit State(const OptimisationConfig& c) : config(c), evaluator(c) {
     threads = c.threads > 0 ? c.threads
                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    n_var = c.variables();
     bounds.first = {c.kp_range.lo, c.ki_range.lo, c.kd_range.lo};
     bounds.second = {c.kp_range.hi, c.ki_range.hi, c.kd_range.hi};
+    if (c.separate_gains) {
+      bounds.first.insert(bounds.first.end(),
+                          {c.kp_yaw_range.lo, c.ki_yaw_range.lo, c.kd_yaw_range.lo});
+      bounds.second.insert(bounds.second.end(),
+                           {c.kp_yaw_range.hi, c.ki_yaw_range.hi, c.kd_yaw_range.hi});
+    }
     rng.seed(static_cast<std::mt19937::result_type>(c.seed ^ (c.seed >> 32)));
   }
 
-  Individual Make(const Decision& x, const Evaluation& e) const {
+  static Individual Make(const Decision& x, const Evaluation& e) {
     Individual ind;
     ind.x = x;
     ind.feasible = e.feasible;
     ind.unstable_poles = e.unstable_poles;
+    ind.margin_roots = e.margin_roots;
+    ind.max_stroke = e.max_stroke;
+    ind.max_coil_force = e.max_coil_force;
     if (e.feasible) {
       ind.f = e.objectives;
     } else {
-      MakeInfeasible(ind, std::max(e.unstable_poles, 1));
+      MakeInfeasible(ind, e.violation > 0 ? e.violation : ConstraintViolation(1, 0, 0));
     }
     return ind;
   }
 
-  void MakeInfeasible(Individual& ind, int poles) const {
+  static void MakeInfeasible(Individual& ind, double violation) {
     ind.feasible = false;
-    ind.unstable_poles = poles;
-    ind.f = {penalty[0] * (1 + poles), penalty[1] * (1 + poles)};
+    ind.violation = violation;
+    ind.f = {kInfeasible * (1 + violation), kInfeasible * (1 + violation)};
+  }
+
+  // The exact check's figures on a member.
+  static void Record(Individual& ind, const ExactVerdict& v) {
+    ind.least_damping_ratio = v.least_damping_ratio;
+    ind.least_damping_hz = v.least_damping_frequency_hz;
+    ind.spectral_radius = v.spectral_radius;
   }
 
   // Evaluates xs on the worker threads; a decision vector bit-identical to a
@@ -114,7 +133,7 @@ struct PidOptimisation::State {
 
   // Fixed variables (lo == hi) stay exactly at their value.
   void Clamp(Decision& x) const {
-    for (int j = 0; j < 3; ++j) {
+    for (int j = 0; j < n_var; ++j) {
       if (bounds.first[j] == bounds.second[j]) x[j] = bounds.first[j];
       x[j] = std::clamp(x[j], bounds.first[j], bounds.second[j]);
     }
@@ -139,12 +158,14 @@ struct PidOptimisation::State {
       const std::size_t p2 = Tournament(s[i + 2], s[i + 3], sorting.rank, cd, r);
       const auto& x1 = population[p1].x;
       const auto& x2 = population[p2].x;
-      auto kids = pagmo::sbx_crossover({x1.begin(), x1.end()}, {x2.begin(), x2.end()}, bounds, 0,
+      auto kids = pagmo::sbx_crossover({x1.begin(), x1.begin() + n_var},
+                                       {x2.begin(), x2.begin() + n_var}, bounds, 0,
                                        c.crossover_probability, c.crossover_distribution, r);
       for (auto* kid : {&kids.first, &kids.second}) {
         pagmo::polynomial_mutation(*kid, bounds, 0, c.mutation_probability,
                                    c.mutation_distribution, r);
-        Decision d{(*kid)[0], (*kid)[1], (*kid)[2]};
+        Decision d{};
+        std::copy(kid->begin(), kid->end(), d.begin());
         Clamp(d);
         children.push_back(d);
       }
@@ -166,16 +187,22 @@ struct PidOptimisation::State {
         if (!pop[i].verified) todo.push_back(i);
       }
       if (todo.empty()) return;
-      std::vector<char> ok(todo.size());
+      std::vector<ExactVerdict> verdict(todo.size());
       ParallelFor(todo.size(), threads, [&](std::size_t k) {
         control.ThrowIfCancelled();
-        ok[k] = evaluator.ExactlyStable(pop[todo[k]].x);
+        verdict[k] = evaluator.Exact(pop[todo[k]].x);
       });
       checks += todo.size();
       for (std::size_t k = 0; k < todo.size(); ++k) {
-        pop[todo[k]].verified = true;
-        if (!ok[k]) {
-          MakeInfeasible(pop[todo[k]], 1);
+        Individual& ind = pop[todo[k]];
+        const ExactVerdict& v = verdict[k];
+        ind.verified = true;
+        Record(ind, v);
+        if (!evaluator.ExactlyFeasible(v)) {
+          ind.unstable_poles = v.unstable_poles;
+          ind.margin_roots = v.outside_region;
+          MakeInfeasible(ind, ConstraintViolation(v.unstable_poles,
+                                                  std::max(v.outside_region, 1), 0));
           ++caught;
         }
       }
@@ -198,14 +225,30 @@ struct PidOptimisation::State {
     return out;
   }
 
+  ParetoPoint Point(const Individual& ind) const {
+    ParetoPoint p;
+    p.kp = ind.x[0];
+    p.ki = ind.x[1];
+    p.kd = ind.x[2];
+    const bool separate = config.separate_gains;
+    p.kp_yaw = separate ? ind.x[3] : p.kp;
+    p.ki_yaw = separate ? ind.x[4] : p.ki;
+    p.kd_yaw = separate ? ind.x[5] : p.kd;
+    p.y_s = ind.f[0];
+    p.phi_s = ind.f[1];
+    p.least_damping_ratio = ind.least_damping_ratio;
+    p.least_damping_hz = ind.least_damping_hz;
+    p.spectral_radius = ind.spectral_radius;
+    p.max_stroke = ind.max_stroke;
+    p.max_coil_force = ind.max_coil_force;
+    return p;
+  }
+
   std::vector<ParetoPoint> Front() const {
     std::vector<ParetoPoint> front;
-    for (const std::size_t i : FrontIndices(population)) {
-      const Individual& ind = population[i];
-      front.push_back({ind.x[0], ind.x[1], ind.x[2], ind.f[0], ind.f[1]});
-    }
+    for (const std::size_t i : FrontIndices(population)) front.push_back(Point(population[i]));
     auto key = [](const ParetoPoint& p) {
-      return std::array<double, 5>{p.y_s, p.phi_s, p.kp, p.ki, p.kd};
+      return std::array<double, 8>{p.y_s, p.phi_s, p.kp, p.ki, p.kd, p.kp_yaw, p.ki_yaw, p.kd_yaw};
     };
     std::sort(front.begin(), front.end(),
               [&](const ParetoPoint& a, const ParetoPoint& b) { return key(a) < key(b); });
@@ -238,7 +281,7 @@ PidOptimisation::PidOptimisation(const OptimisationConfig& config,
   } else {
     // Zero gains: the passive bogie for IDEAL actuators, passive absorbers
     // for INERTIAL ones; evaluated in the objective mode.
-    const Decision zero{0, 0, 0};
+    const Decision zero{};
     const std::array<double, 2> f = s.evaluator.Objectives(zero);
     if (!s.evaluator.ExactlyStable(zero) || !(f[0] > 0 && f[1] > 0) || !std::isfinite(f[0]) ||
         !std::isfinite(f[1])) {
@@ -248,7 +291,6 @@ PidOptimisation::PidOptimisation(const OptimisationConfig& config,
     }
     s.reference = {config.reference_factor * f[0], config.reference_factor * f[1]};
   }
-  s.penalty = {1e3 * s.reference[0], 1e3 * s.reference[1]};
   s.elapsed = Seconds(start);
 }
 
@@ -270,7 +312,8 @@ GenerationReport PidOptimisation::Step(const RunControl& control) {
   if (s.generation < 0) {
     std::vector<Decision> xs(static_cast<std::size_t>(s.config.population));
     for (Decision& x : xs) {
-      for (int j = 0; j < 3; ++j) {
+      x = {};
+      for (int j = 0; j < s.n_var; ++j) {
         const double lo = s.bounds.first[j], hi = s.bounds.second[j];
         x[j] = lo < hi ? std::uniform_real_distribution<double>(lo, hi)(rng) : lo;
       }
@@ -357,6 +400,14 @@ PidOptimisation PidOptimisation::Resume(const OptimisationConfig& config,
   s.evaluations = checkpoint.evaluations;
   s.elapsed = checkpoint.elapsed_s;
   s.population = checkpoint.population;
+  if (checkpoint.version == 1) {
+    // Before constraints an infeasible member held a penalty for objectives.
+    for (Individual& ind : s.population) {
+      if (!ind.feasible) {
+        State::MakeInfeasible(ind, ConstraintViolation(std::max(ind.unstable_poles, 1), 0, 0));
+      }
+    }
+  }
   s.history = checkpoint.history;
   s.exact_verified = checkpoint.generation >= config.generations;
   return o;
@@ -379,6 +430,20 @@ FinalReport PidOptimisation::Result() const {
   r.selection_rule =
       "closest (Euclidean) to the utopia point (min y_s, min phi_s) with each objective "
       "normalised by the front's range; ties to the smaller y_s";
+  if (r.pareto.empty() && !s.population.empty()) {
+    // Nothing feasible: the least violation found, with its exact figures.
+    const auto best = std::min_element(
+        s.population.begin(), s.population.end(),
+        [](const Individual& a, const Individual& b) { return a.violation < b.violation; });
+    Individual ind = *best;
+    const ExactVerdict v = s.evaluator.Exact(ind.x);
+    State::Record(ind, v);
+    r.has_least_violation = true;
+    r.least_violation = ind.violation;
+    r.least_violation_point = s.Point(ind);
+    r.least_violation_unstable_poles = v.unstable_poles;
+    r.least_violation_margin_roots = v.outside_region;
+  }
   if (!r.pareto.empty()) {
     double lo0 = r.pareto.front().y_s, hi0 = lo0, lo1 = r.pareto.front().phi_s, hi1 = lo1;
     for (const ParetoPoint& p : r.pareto) {
@@ -397,6 +462,37 @@ FinalReport PidOptimisation::Result() const {
         r.has_selected = true;
       }
     }
+  }
+  if (r.has_selected && Done() && !s.config.validation_seeds.empty()) {
+    Decision x{r.selected.kp, r.selected.ki, r.selected.kd, 0, 0, 0};
+    if (s.config.separate_gains) {
+      x[3] = r.selected.kp_yaw;
+      x[4] = r.selected.ki_yaw;
+      x[5] = r.selected.kd_yaw;
+    }
+    ValidationReport v;
+    v.runs = RunOnSeeds(s.config, s.evaluator.Controller(x), s.config.validation_seeds);
+    v.training_y_s = r.selected.y_s;
+    v.training_phi_s = r.selected.phi_s;
+    auto spread = [&](auto get, double& mean, double& sd, double& lo, double& hi) {
+      const double n = static_cast<double>(v.runs.size());
+      mean = 0;
+      lo = std::numeric_limits<double>::infinity();
+      hi = -lo;
+      for (const SeedRun& run : v.runs) {
+        mean += get(run) / n;
+        lo = std::min(lo, get(run));
+        hi = std::max(hi, get(run));
+      }
+      double ss = 0;
+      for (const SeedRun& run : v.runs) ss += (get(run) - mean) * (get(run) - mean);
+      sd = v.runs.size() > 1 ? std::sqrt(ss / (n - 1)) : 0;  // sample standard deviation
+    };
+    spread([](const SeedRun& run) { return run.y_s; }, v.mean_y_s, v.std_y_s, v.min_y_s,
+           v.max_y_s);
+    spread([](const SeedRun& run) { return run.phi_s; }, v.mean_phi_s, v.std_phi_s, v.min_phi_s,
+           v.max_phi_s);
+    r.validation = std::move(v);
   }
   return r;
 }

@@ -10,14 +10,18 @@
 // is a pure function of the decision vector, so the result does not depend on
 // the number of threads.
 //
-// Infeasible candidates (closed loop not asymptotically stable) get the
-// objectives penalty * (1 + unstable_poles) on both axes, penalty = 1e3 times
-// the reference point: they rank behind every feasible one and fewer unstable
-// poles rank better. They never appear in a reported front. Stability comes
-// from the Nyquist screen (exact eigenvalues where it cannot decide); the
-// final generation's non-dominated set is re-verified member by member with
-// the exact eigenvalue check before it is reported, and a candidate that
-// fails becomes infeasible (GenerationReport::exact_verified). Earlier
+// Constraints (candidate_evaluator.h) by constrained domination: a feasible
+// candidate beats every infeasible one, and of two infeasible ones the one
+// with less violation wins. It is realised in the objectives the ranking
+// sees: an infeasible candidate gets kInfeasible * (1 + violation) on both
+// axes, beyond any feasible objective, so every feasible point dominates it
+// and equal violations tie. Infeasible candidates never appear in a reported
+// front. Stability and margins come from the Nyquist screen (exact
+// eigenvalues where it cannot decide); the final generation's non-dominated
+// set is re-verified member by member with the exact eigenvalue check before
+// it is reported, a candidate that fails becomes infeasible
+// (GenerationReport::exact_verified), and the check's least damping ratio
+// and spectral radius are reported with every final front member. Earlier
 // generations' fronts rest on the screen alone (docs/optimisation.md).
 //
 // A child that is bit-identical to a member of the current population (no
@@ -27,7 +31,9 @@
 
 #include <array>
 #include <cstdint>
+#include <cmath>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -40,7 +46,21 @@ namespace railstab {
 
 struct ParetoPoint {
   double kp = 0, ki = 0, kd = 0;
+  double kp_yaw = 0, ki_yaw = 0, kd_yaw = 0;  // separate_gains; else equal to the above
   double y_s = 0, phi_s = 0;  // m, rad
+  // From the exact check (verified members: the final front), else NaN:
+  // least damping ratio of the closed-loop modes, its damped frequency (Hz),
+  // and the spectral radius of the sampled loop.
+  double least_damping_ratio = NAN, least_damping_hz = NAN, spectral_radius = NAN;
+  double max_stroke = 0, max_coil_force = 0;  // m, N: INERTIAL actuator limits only
+};
+
+// The selected design on one validation seed, and the spread over them.
+struct ValidationReport {
+  std::vector<SeedRun> runs;
+  double mean_y_s = 0, std_y_s = 0, min_y_s = 0, max_y_s = 0;          // m
+  double mean_phi_s = 0, std_phi_s = 0, min_phi_s = 0, max_phi_s = 0;  // rad
+  double training_y_s = 0, training_phi_s = 0;  // the design's training objectives
 };
 
 struct GenerationReport {
@@ -74,6 +94,14 @@ struct FinalReport {
   std::array<double, 2> reference_point{0, 0};
   double wall_time_s = 0;
   bool exact_verified = false;  // the pareto set passed the exact check
+  // When the front is empty: the candidate with the least violation, with
+  // its exact check (least damping, roots outside the margin region).
+  bool has_least_violation = false;
+  double least_violation = 0;
+  ParetoPoint least_violation_point;  // gains and the exact figures
+  int least_violation_unstable_poles = 0, least_violation_margin_roots = 0;
+  // The selected design on validation_seeds (a complete run with a selection).
+  std::optional<ValidationReport> validation;
   // Diagnostics of this process (not kept in checkpoints): exact eigenvalue
   // checks of front members, candidates the screen could not decide, front
   // members the screen passed but the exact check rejected, and children that
@@ -82,16 +110,25 @@ struct FinalReport {
   std::uint64_t reused_evaluations = 0;
 };
 
+// Objectives of an infeasible candidate: kInfeasible * (1 + violation).
+constexpr double kInfeasible = 1e200;
+
 struct Individual {
-  Decision x{0, 0, 0};
-  std::array<double, 2> f{0, 0};  // objectives, or the penalty when infeasible
+  Decision x{};
+  std::array<double, 2> f{0, 0};  // objectives, or kInfeasible * (1 + violation)
   bool feasible = false;
   bool verified = false;  // exact check done (feasible ones on a front)
   int unstable_poles = 0;
+  double violation = 0;
+  int margin_roots = 0;
+  double max_stroke = 0, max_coil_force = 0;
+  // The exact check's figures once verified (else NaN).
+  double least_damping_ratio = NAN, least_damping_hz = NAN, spectral_radius = NAN;
 };
 
 // Everything needed to continue exactly where a run stopped.
 struct Checkpoint {
+  int version = 2;  // of the text it was parsed from
   int generation = 0;
   std::uint64_t evaluations = 0;
   double elapsed_s = 0;

@@ -41,10 +41,49 @@ double RelativeChange(Complex a, Complex b) {
 constexpr double kThetaMin = 1e-9;  // rad, first point after z = 1
 constexpr int kMaxDepth = 24;
 
+double SpiralRate(double zeta) { return zeta / std::sqrt(1 - zeta * zeta); }
+
 }  // namespace
 
+double ScreenRegion::Radius(double theta) const {
+  if (damping_ratio == 0) return radius;
+  return std::min(radius, std::exp(-SpiralRate(damping_ratio) * std::abs(theta)));
+}
+
+std::complex<double> ScreenRegion::Boundary(double theta) const {
+  return std::polar(Radius(theta), theta);
+}
+
+double ScreenRegion::RadialGap(std::complex<double> z) const {
+  return std::abs(z) - Radius(std::arg(z));
+}
+
+bool ScreenRegion::Outside(std::complex<double> z) const { return RadialGap(z) > 0; }
+
+ModeDamping SampledModeDamping(std::complex<double> z, double sample_time) {
+  ModeDamping m;
+  if (std::abs(z) == 0) return m;  // s = -infinity
+  const std::complex<double> s = std::log(z) / sample_time;
+  const double magnitude = std::abs(s);
+  m.ratio = magnitude > 0 ? -s.real() / magnitude : 0;
+  m.frequency_hz = std::abs(s.imag()) / (2 * std::numbers::pi);
+  return m;
+}
+
+std::complex<double> StabilityScreen::ZInverse(double theta) const {
+  // On the unit circle the conjugate, as before margins existed (bit for bit).
+  return region_.Radius(theta) == 1 ? std::conj(Z(theta)) : 1.0 / Z(theta);
+}
+
+std::complex<double> StabilityScreen::Delay(double theta) const {
+  const double r = region_.Radius(theta);
+  if (r == 1) return WholeDelayResponse(split_, theta);
+  return std::polar(std::pow(r, -split_.whole), -split_.whole * theta);
+}
+
 StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePlant& d,
-                                 const ControllerConfig& c, double lever_arm)
+                                 const ControllerConfig& c, double lever_arm,
+                                 const ScreenRegion& region)
     : phi_(d.Phi.cast<Complex>()),
       g_new_(d.G_new.cast<Complex>()),
       g_old_(d.G_old.cast<Complex>()),
@@ -54,13 +93,19 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
       T_(d.T),
       Tf_(c.derivative_filter_time),
       n_(plant.n),
-      inertial_(plant.inertial) {
+      inertial_(plant.inertial),
+      region_(region) {
   const Eigen::VectorXcd eig = Eigenvalues(d.Phi, "open-loop eigenvalues of the sampled plant");
   for (int i = 0; i < eig.size(); ++i) {
-    const double r = std::abs(eig[i]);
-    if (r > 1) ++open_loop_unstable_;
-    if (std::abs(r - 1) < 1e-12) degenerate_ = true;
+    if (region_.Outside(eig[i])) ++open_loop_unstable_;
+    if (std::abs(region_.RadialGap(eig[i])) < 1e-12) degenerate_ = true;
+    // Inside a radius < 1 an open-loop pole at z = 1 (a structural mode of
+    // an actuator's integral inner loop) would count as a violation that the
+    // exact check excludes: leave such plants to the exact check.
+    if (region_.radius < 1 && std::abs(eig[i] - 1.0) < 1e-6) degenerate_ = true;
   }
+  // The derivative filter's pole T_f / (T_f + T) is counted inside.
+  if (Tf_ / (Tf_ + T_) >= region_.radius) degenerate_ = true;
   // Schur form of M (header): Phi = U T U^*, T upper triangular.
   {
     const Eigen::ComplexSchur<Eigen::MatrixXcd> schur(phi_);
@@ -108,6 +153,13 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
   std::vector<double> base{0.0};
   for (int i = 0; i < 70; ++i) base.push_back(kThetaMin * std::pow(1e-2 / kThetaMin, i / 70.0));
   for (int i = 0; i <= 1024; ++i) base.push_back(1e-2 + (std::numbers::pi - 1e-2) * i / 1024.0);
+  // The corner where the damping spiral meets the radius circle.
+  if (region_.damping_ratio > 0 && region_.radius < 1) {
+    const double corner = -std::log(region_.radius) / SpiralRate(region_.damping_ratio);
+    if (corner > 0 && corner < std::numbers::pi) {
+      base.insert(std::upper_bound(base.begin(), base.end(), corner), corner);
+    }
+  }
   auto coarse = [&](const Point& a, const Point& b) {
     const double da = std::abs(a.m11) + std::abs(a.m12) + std::abs(a.m21) + std::abs(a.m22);
     const double db = std::abs(b.m11) + std::abs(b.m12) + std::abs(b.m21) + std::abs(b.m22);
@@ -138,11 +190,11 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
 }
 
 Eigen::Matrix2cd StabilityScreen::DirectResponse(double theta) const {
-  const Complex z = std::polar(1.0, theta);
-  const Complex zinv = std::conj(z);
+  const Complex z = Z(theta);
+  const Complex zinv = ZInverse(theta);
   const Eigen::MatrixXcd lhs = z * Eigen::MatrixXcd::Identity(n_, n_) - phi_;
   const Eigen::MatrixXcd rhs =
-      SplitHoldInput(g_new_, g_old_, zinv) * WholeDelayResponse(split_, theta);
+      SplitHoldInput(g_new_, g_old_, zinv) * Delay(theta);
   const Eigen::MatrixXcd x = lhs.partialPivLu().solve(rhs);
   Eigen::Matrix2cd p;
   p.row(0) = error_gain_(0) * x.row(ContinuousPlant::kFrameLateral);
@@ -155,8 +207,8 @@ Eigen::Matrix2cd StabilityScreen::Response(double theta) const {
 }
 
 Eigen::Matrix2cd StabilityScreen::ModalResponse(double theta) const {
-  const Complex z = std::polar(1.0, theta);
-  const Complex zinv = std::conj(z);
+  const Complex z = Z(theta);
+  const Complex zinv = ZInverse(theta);
   Complex m00 = 0, m01 = 0, m10 = 0, m11 = 0;
   for (int i = 0; i < n_; ++i) {
     const Complex c = 1.0 / (z - lambda_[i]);
@@ -169,12 +221,12 @@ Eigen::Matrix2cd StabilityScreen::ModalResponse(double theta) const {
   }
   Eigen::Matrix2cd m;
   m << m00, m01, m10, m11;
-  return m * WholeDelayResponse(split_, theta);
+  return m * Delay(theta);
 }
 
 Eigen::Matrix2cd StabilityScreen::SchurResponse(double theta) const {
-  const Complex z = std::polar(1.0, theta);
-  const Complex zinv = std::conj(z);
+  const Complex z = Z(theta);
+  const Complex zinv = ZInverse(theta);
   // Back substitution in (zI - T) x = r_new + z^-1 r_old, two columns.
   constexpr int kMax = 32;  // states; the plant has 12 or 16
   if (n_ > kMax) return DirectResponse(theta);
@@ -191,7 +243,7 @@ Eigen::Matrix2cd StabilityScreen::SchurResponse(double theta) const {
     x(i, 1) = Mul(x1, pivot);
   }
   const Eigen::Matrix2cd m = left_ * x;
-  return m * WholeDelayResponse(split_, theta);
+  return m * Delay(theta);
 }
 
 StabilityScreen::Point StabilityScreen::Evaluate(double theta) const {
@@ -199,7 +251,7 @@ StabilityScreen::Point StabilityScreen::Evaluate(double theta) const {
 }
 
 StabilityScreen::Point StabilityScreen::MakePoint(double theta, const Eigen::Matrix2cd& m) const {
-  const Complex z = std::polar(1.0, theta);
+  const Complex z = Z(theta);
   Point out;
   out.m11 = m(0, 0);
   out.m12 = m(0, 1);
@@ -208,7 +260,7 @@ StabilityScreen::Point StabilityScreen::MakePoint(double theta, const Eigen::Mat
   out.tr = m(0, 0) + m(1, 1);
   out.det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
   out.pid = DiscretePidTerms(z, T_, Tf_);
-  if (theta == 0) out.pid.integral = 0;  // unused at z = 1
+  if (z == Complex(1.0)) out.pid.integral = 0;  // unused at z = 1
   out.w = out.pid.weight;
   out.w2 = out.w * out.w;
   return out;
@@ -267,10 +319,13 @@ ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) c
     self(self, ta, ga, tm, gm, depth + 1);
     self(self, tm, gm, tb, gb, depth + 1);
   };
-  // At z = 1 (theta = 0) the wound function is real: with IDEAL actuators it
-  // is evaluated there directly (w = 0); with INERTIAL ones M has a double
-  // zero at z = 1, so diag(D) M -> 0 even with an integrator, and G(1) = 1.
-  Complex prev = inertial_ ? Complex(1.0) : Complex(Wound(grid_[0], lat, yaw, shared).real());
+  // At theta = 0 the contour is on the real axis and the wound function is
+  // real. At z = 1 (radius 1): with IDEAL actuators it is evaluated there
+  // directly (w = 0); with INERTIAL ones M has a double zero at z = 1, so
+  // diag(D) M -> 0 even with an integrator, and G(1) = 1.
+  const bool at_one = Z(0) == Complex(1.0);
+  Complex prev = at_one && inertial_ ? Complex(1.0)
+                                     : Complex(Wound(grid_[0], lat, yaw, shared).real());
   path.push_back(prev);
   for (std::size_t i = 1; i < grid_.size() && ok; ++i) {
     const Complex g = Wound(grid_[i], lat, yaw, shared);

@@ -1,5 +1,6 @@
 // Fast closed-loop stability screen for PID candidates on one case: the
-// discrete Nyquist criterion (argument principle) on the unit circle.
+// discrete Nyquist criterion (argument principle) on the unit circle, or on
+// the boundary of a stability-margin region (ScreenRegion below).
 //
 // The loop is broken at the controller outputs c = [F_y, M]. With the sampled
 // plant q_{k+1} = Phi q_k + G_new u_{k-d} + G_old u_{k-d-1}, u = A c (A the
@@ -49,27 +50,57 @@
 
 namespace railstab {
 
+// Where every closed-loop root z must lie: damping ratio >= damping_ratio for
+// each mode (z = e^{sT}, zeta = -Re s / |s|, s on the principal branch) and
+// |z| <= radius. zeta >= zeta_min <=> |z| <= exp(-c |arg z|) with
+// c = zeta_min / sqrt(1 - zeta_min^2), so the region is star-shaped about
+// z = 0 with the boundary z(theta) = r(theta) e^{i theta},
+// r(theta) = min(radius, exp(-c |theta|)), theta in [-pi, pi]: the unit
+// circle for the defaults. With radius 1 the boundary passes through z = 1
+// (a corner when zeta_min > 0), as the unit circle does.
+struct ScreenRegion {
+  double damping_ratio = 0;  // [0, 1)
+  double radius = 1;         // (0, 1]
+  double Radius(double theta) const;
+  std::complex<double> Boundary(double theta) const;
+  bool Outside(std::complex<double> z) const;
+  // Signed distance |z| - r(arg z) of z from the boundary along its ray.
+  double RadialGap(std::complex<double> z) const;
+  bool unit_circle() const { return damping_ratio == 0 && radius == 1; }
+};
+
+// Damping ratio and damped frequency (Hz) of a sampled root z at sample time
+// T: s = ln z / T. z = 0 (a pure delay) has damping 1; a root with s = 0 has 0.
+struct ModeDamping {
+  double ratio = 1;
+  double frequency_hz = 0;
+};
+ModeDamping SampledModeDamping(std::complex<double> z, double sample_time);
+
 struct ScreenVerdict {
   bool decided = true;   // false: fall back to the exact eigenvalue check
   bool stable = false;
-  int unstable_poles = 0;  // closed-loop roots outside the unit circle (when decided)
+  int unstable_poles = 0;  // closed-loop roots outside the region (when decided)
 };
 
 class StabilityScreen {
  public:
   // `controller` supplies shared_gains, derivative filter and scales; its
   // gains are ignored. `discrete` must be at the controller's delay.
+  // `region`: the contour; the unit circle (stability) by default.
   StabilityScreen(const ContinuousPlant& plant, const DiscretePlant& discrete,
-                  const ControllerConfig& controller, double lever_arm);
+                  const ControllerConfig& controller, double lever_arm,
+                  const ScreenRegion& region = {});
 
   ScreenVerdict Check(const PidGains& lateral, const PidGains& yaw) const;
 
-  int open_loop_unstable() const { return open_loop_unstable_; }
-  // True when an open-loop pole lies on the unit circle: no verdict possible.
+  int open_loop_unstable() const { return open_loop_unstable_; }  // outside the region
+  const ScreenRegion& region() const { return region_; }
+  // True when an open-loop pole lies on the contour: no verdict possible.
   bool degenerate() const { return degenerate_; }
   std::size_t grid_points() const { return theta_.size(); }
-  // M(e^{i theta}) as the screen computes it, and by a direct LU solve of
-  // the full system (for tests).
+  // M(z(theta)) on the contour as the screen computes it, and by a direct LU
+  // solve of the full system (for tests).
   Eigen::Matrix2cd Response(double theta) const;
   Eigen::Matrix2cd DirectResponse(double theta) const;
   bool modal() const { return modal_; }  // the modal form is in use
@@ -83,6 +114,9 @@ class StabilityScreen {
     DiscretePidTerms pid;              // the PID's terms at z
   };
   Point Evaluate(double theta) const;
+  std::complex<double> Z(double theta) const { return region_.Boundary(theta); }
+  std::complex<double> ZInverse(double theta) const;
+  std::complex<double> Delay(double theta) const;  // z^-d on the contour
   Point MakePoint(double theta, const Eigen::Matrix2cd& m) const;
   Complex Pid(const Point& p, const PidGains& g, bool weighted) const;
   // shared: lat and yaw are equal (the cheaper form of the determinant).
@@ -95,6 +129,7 @@ class StabilityScreen {
   double T_, Tf_;
   int n_;
   bool inertial_;
+  ScreenRegion region_;
   int open_loop_unstable_ = 0;
   bool degenerate_ = false;
   Eigen::Matrix2cd ModalResponse(double theta) const;

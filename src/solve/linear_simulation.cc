@@ -169,6 +169,11 @@ std::array<double, 2> LinearSimulationCase::Objectives(const ControllerConfig& c
   return RunObjectiveLoop(impl_->Setup(controller, &d));
 }
 
+LinearSimulationSummary LinearSimulationCase::Summarise(const ControllerConfig& controller) const {
+  const DiscretePlant d = impl_->DiscreteFor(controller);
+  return RunSimulationLoop(impl_->Setup(controller, &d), false, {}).summary;
+}
+
 StabilityReport LinearSimulationCase::Stability(
     const std::optional<ControllerConfig>& controller) const {
   StabilityReport report;

@@ -110,6 +110,9 @@ class LinearSimulationCase {
                              bool keep_series, const RunControl& control = {}) const;
   // Only y_s and phi_s, no allocation per call beyond a small workspace.
   std::array<double, 2> Objectives(const ControllerConfig& controller) const;
+  // The summary of a run with `controller` (objectives, channels, actuator
+  // peaks and limits) without the series and without the stability check.
+  LinearSimulationSummary Summarise(const ControllerConfig& controller) const;
 
   // Exact sampled-data closed-loop stability for a controller (or passive).
   StabilityReport Stability(const std::optional<ControllerConfig>& controller) const;

@@ -38,7 +38,49 @@ TEST(CheckpointParse, SeedCorpusCheckpointRoundTrips) {
   ASSERT_EQ(c.population.size(), 3u);
   EXPECT_EQ(c.population[2].unstable_poles, 2);
   EXPECT_EQ(c.history.size(), 2u);
-  EXPECT_EQ(c.Serialise(), text.str());
+  EXPECT_EQ(c.version, 1);  // the file is version 1, from before constraints
+  // Written back as version 2, which reads back to the same text.
+  const std::string v2 = c.Serialise();
+  EXPECT_EQ(v2.rfind("railstab-optimisation-checkpoint 2\n", 0), 0u);
+  const Checkpoint again = Checkpoint::Parse(v2);
+  EXPECT_EQ(again.version, 2);
+  EXPECT_EQ(again.Serialise(), v2);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(again.population[i].x, c.population[i].x);
+    EXPECT_EQ(again.population[i].f, c.population[i].f);
+    EXPECT_EQ(again.population[i].unstable_poles, c.population[i].unstable_poles);
+  }
+}
+
+TEST(CheckpointParse, VersionTwoKeepsConstraintFigures) {
+  Checkpoint c;
+  c.generation = 0;
+  c.rng_state = "1 2 3";
+  Individual ind;
+  ind.x = {1, 2, 3, 4, 5, 6};
+  ind.f = {kInfeasible * 1001, kInfeasible * 1001};
+  ind.violation = 1000;
+  ind.margin_roots = 1;
+  ind.max_stroke = 0.0125;
+  ind.max_coil_force = 1234.5;
+  ind.least_damping_ratio = 0.031;
+  ind.least_damping_hz = 16.9;
+  ind.spectral_radius = 0.9991;
+  c.population = {ind};
+  const Checkpoint back = Checkpoint::Parse(c.Serialise());
+  ASSERT_EQ(back.population.size(), 1u);
+  const Individual& b = back.population[0];
+  EXPECT_EQ(b.x, ind.x);
+  EXPECT_EQ(b.f, ind.f);
+  EXPECT_EQ(b.violation, 1000);
+  EXPECT_EQ(b.margin_roots, 1);
+  EXPECT_EQ(b.max_stroke, 0.0125);
+  EXPECT_EQ(b.max_coil_force, 1234.5);
+  EXPECT_EQ(b.least_damping_ratio, 0.031);
+  EXPECT_EQ(b.least_damping_hz, 16.9);
+  EXPECT_EQ(b.spectral_radius, 0.9991);
+  EXPECT_NE(ErrorOf("railstab-optimisation-checkpoint 3\n").find("version 1 or 2"),
+            std::string::npos);
 }
 
 // A count the rest of the text cannot hold is rejected before allocating
