@@ -1,6 +1,8 @@
 #include "solve/linear_simulation.h"
 
 #include <cmath>
+#include <mutex>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -111,6 +113,17 @@ struct LinearSimulationCase::Impl {
   DiscretePlant bare_discrete;      // delay irrelevant: no commands
   DiscretePlant actuated_discrete;  // at the case's delay
 
+  // The track's share of each step at the case's delay, for the batched
+  // objectives: built on first use (n x N doubles, not wanted by a long
+  // single run).
+  mutable std::once_flag forcing_once;
+  mutable TrackForcing forcing;
+  const TrackForcing& Forcing() const {
+    std::call_once(forcing_once,
+                   [&] { forcing = MakeTrackForcing(actuated_discrete, track1, track2, steps); });
+    return forcing;
+  }
+
   // The discretisation for a controller: the cached one at the case's delay.
   DiscretePlant DiscreteFor(const std::optional<ControllerConfig>& controller) const {
     if (!controller) return bare_discrete;
@@ -167,6 +180,35 @@ std::array<double, 2> LinearSimulationCase::Objectives(const ControllerConfig& c
   }
   const DiscretePlant d = impl_->DiscreteFor(controller);
   return RunObjectiveLoop(impl_->Setup(controller, &d));
+}
+
+void LinearSimulationCase::ObjectivesBatch(std::span<const ControllerConfig> controllers,
+                                           std::span<std::array<double, 2>> out,
+                                           BatchIsa isa) const {
+  if (out.size() != controllers.size()) {
+    throw InvalidArgument("LinearSimulationCase::ObjectivesBatch: one output per controller");
+  }
+  std::vector<ControllerConfig> batch;
+  std::vector<std::size_t> where;
+  batch.reserve(controllers.size());
+  where.reserve(controllers.size());
+  for (std::size_t i = 0; i < controllers.size(); ++i) {
+    if (controllers[i].delay == impl_->case_delay) {
+      batch.push_back(controllers[i]);
+      where.push_back(i);
+    } else {
+      out[i] = Objectives(controllers[i]);  // another discretisation: one at a time
+    }
+  }
+  if (batch.empty()) return;
+  ObjectiveBatchSetup setup;
+  setup.discrete = &impl_->actuated_discrete;
+  setup.track = &impl_->Forcing();
+  setup.lever_arm = impl_->config.bogie.actuator_lever_arm;
+  setup.settle_index = impl_->settle_index;
+  std::vector<std::array<double, 2>> result(batch.size());
+  RunObjectiveBatch(setup, batch, result, isa);
+  for (std::size_t j = 0; j < batch.size(); ++j) out[where[j]] = result[j];
 }
 
 StabilityReport LinearSimulationCase::Stability(

@@ -16,6 +16,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,6 +26,7 @@
 #include "core/time_series.h"
 #include "model/bogie_parameters.h"
 #include "model/linear_bogie.h"
+#include "solve/objective_batch.h"
 #include "track/track_config.h"
 
 namespace railstab {
@@ -110,6 +112,13 @@ class LinearSimulationCase {
                              bool keep_series, const RunControl& control = {}) const;
   // Only y_s and phi_s, no allocation per call beyond a small workspace.
   std::array<double, 2> Objectives(const ControllerConfig& controller) const;
+  // Objectives of many controllers (out[i] for controllers[i]), the ones at
+  // the case's delay batched across SIMD lanes (solve/objective_batch.h);
+  // equal to Objectives to rounding. The track forcing is computed on the
+  // first call and kept.
+  void ObjectivesBatch(std::span<const ControllerConfig> controllers,
+                       std::span<std::array<double, 2>> out,
+                       BatchIsa isa = BatchIsa::kAuto) const;
 
   // Exact sampled-data closed-loop stability for a controller (or passive).
   StabilityReport Stability(const std::optional<ControllerConfig>& controller) const;
