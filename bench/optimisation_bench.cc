@@ -15,6 +15,7 @@
 #include <ctime>
 #include <fstream>
 #include <random>
+#include <span>
 #include <string>
 
 #include <pagmo/algorithms/nsga2.hpp>
@@ -166,6 +167,30 @@ void Parts() {
       });
     }
     time("objectives", [&](const railstab::Decision& x) { return e.Objectives(x)[0]; });
+    // Whole evaluations (screen, then objectives of the feasible ones), one
+    // at a time and in chunks of 16 as the optimiser runs them.
+    time("evaluate", [&](const railstab::Decision& x) { return e.Evaluate(x).objectives[0]; });
+    {
+      const std::clock_t c0 = std::clock();
+      int reps = 0;
+      double sink = 0;
+      std::vector<railstab::Evaluation> out(xs.size());
+      do {
+        for (std::size_t i = 0; i < xs.size(); i += 16) {
+          const std::size_t n = std::min<std::size_t>(16, xs.size() - i);
+          e.EvaluateBatch(std::span<const railstab::Decision>(xs.data() + i, n),
+                          std::span<railstab::Evaluation>(out.data() + i, n));
+        }
+        for (const auto& v : out) sink += v.objectives[0];
+        ++reps;
+      } while (std::clock() - c0 < CLOCKS_PER_SEC);
+      const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      int feasible = 0;
+      for (const auto& v : out) feasible += v.feasible ? 1 : 0;
+      std::printf("  %-22s %9.1f us CPU/candidate (checksum %g; %d of %zu feasible)\n",
+                  "evaluate, chunks of 16", 1e6 * cpu / (reps * static_cast<double>(xs.size())),
+                  sink / reps, feasible, xs.size());
+    }
   }
   std::printf("load after: %s\n", Load().c_str());
 }

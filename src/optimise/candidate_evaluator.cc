@@ -1,6 +1,8 @@
 #include "optimise/candidate_evaluator.h"
 
 #include <cmath>
+#include <stdexcept>
+#include <vector>
 
 #include "model/linear_bogie.h"
 #include "optimise/exact_stability.h"
@@ -85,6 +87,52 @@ Evaluation CandidateEvaluator::Evaluate(const Decision& x) const {
     e.unstable_poles = std::max(e.unstable_poles, 1);
   }
   return e;
+}
+
+// The screen step is Evaluate's; the objectives of the time-domain mode's
+// feasible candidates are computed together.
+void CandidateEvaluator::EvaluateBatch(std::span<const Decision> xs,
+                                       std::span<Evaluation> out) const {
+  if (xs.size() != out.size()) {
+    throw std::invalid_argument("CandidateEvaluator::EvaluateBatch: one output per decision");
+  }
+  std::vector<ControllerConfig> feasible;
+  std::vector<std::size_t> where;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const ControllerConfig c = Controller(xs[i]);
+    Evaluation& e = out[i];
+    e = Evaluation{};
+    const ScreenVerdict v = parts_->screen.Check(c.lateral, c.yaw_gains());
+    if (v.decided) {
+      e.feasible = v.stable;
+      e.unstable_poles = v.unstable_poles;
+    } else {
+      const ExactVerdict exact = ExactStability(
+          parts_->plant, parts_->discrete, c, parts_->config.case_config.bogie.actuator_lever_arm);
+      e.exact = true;
+      e.feasible = exact.stable;
+      e.unstable_poles = exact.unstable_poles;
+    }
+    if (!e.feasible) continue;
+    if (parts_->simulation) {
+      feasible.push_back(c);
+      where.push_back(i);
+    } else {
+      e.objectives = Objectives(xs[i]);
+    }
+  }
+  if (!feasible.empty()) {
+    std::vector<std::array<double, 2>> f(feasible.size());
+    parts_->simulation->ObjectivesBatch(feasible, f);
+    for (std::size_t j = 0; j < feasible.size(); ++j) out[where[j]].objectives = f[j];
+  }
+  for (Evaluation& e : out) {
+    if (!e.feasible) continue;
+    if (!std::isfinite(e.objectives[0]) || !std::isfinite(e.objectives[1])) {
+      e.feasible = false;
+      e.unstable_poles = std::max(e.unstable_poles, 1);
+    }
+  }
 }
 
 }  // namespace railstab

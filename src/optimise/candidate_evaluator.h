@@ -12,6 +12,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <span>
 
 #include "optimise/optimisation_config.h"
 #include "optimise/spectral_objectives.h"
@@ -35,6 +36,11 @@ class CandidateEvaluator {
   ~CandidateEvaluator();
 
   Evaluation Evaluate(const Decision& x) const;
+  // Evaluate of each xs[i] into out[i] (same sizes): the screen per
+  // candidate, then TIME_DOMAIN's feasible ones through the batched kernel
+  // (LinearSimulationCase::ObjectivesBatch). Equal to Evaluate up to the
+  // rounding of the batched objectives.
+  void EvaluateBatch(std::span<const Decision> xs, std::span<Evaluation> out) const;
   // Objectives regardless of stability (the reference point at zero gains).
   std::array<double, 2> Objectives(const Decision& x) const;
   // The exact sampled-data check (balanced eigenvalues), for re-verification.

@@ -101,12 +101,24 @@ struct PidOptimisation::State {
       }
     }
     std::vector<char> exact(xs.size(), 0);
-    ParallelFor(todo.size(), threads, [&](std::size_t k) {
+    // Fixed chunks of the work list, one pool task each, evaluated together
+    // (the time-domain objectives across SIMD lanes). Each candidate's
+    // result depends on its decision alone, not on its chunk or thread.
+    constexpr std::size_t kChunk = 16;
+    ParallelFor((todo.size() + kChunk - 1) / kChunk, threads, [&](std::size_t chunk) {
       control.ThrowIfCancelled();
-      const std::size_t i = todo[k];
-      const Evaluation e = evaluator.Evaluate(xs[i]);
-      exact[i] = e.exact;
-      out[i] = Make(xs[i], e);
+      const std::size_t first = chunk * kChunk;
+      const std::size_t count = std::min(kChunk, todo.size() - first);
+      std::array<Decision, kChunk> x;
+      std::array<Evaluation, kChunk> e;
+      for (std::size_t j = 0; j < count; ++j) x[j] = xs[todo[first + j]];
+      evaluator.EvaluateBatch(std::span<const Decision>(x.data(), count),
+                              std::span<Evaluation>(e.data(), count));
+      for (std::size_t j = 0; j < count; ++j) {
+        const std::size_t i = todo[first + j];
+        exact[i] = e[j].exact;
+        out[i] = Make(xs[i], e[j]);
+      }
     });
     for (const char e : exact) fallbacks += static_cast<std::uint64_t>(e);
     return out;
@@ -166,15 +178,25 @@ struct PidOptimisation::State {
         if (!pop[i].verified) todo.push_back(i);
       }
       if (todo.empty()) return;
-      std::vector<char> ok(todo.size());
-      ParallelFor(todo.size(), threads, [&](std::size_t k) {
+      // One check per distinct decision: the check is a function of x alone,
+      // and a front often holds copies of the same individual.
+      std::map<Decision, std::size_t> distinct;
+      std::vector<std::size_t> slot(todo.size());
+      std::vector<Decision> unique;
+      for (std::size_t k = 0; k < todo.size(); ++k) {
+        const auto [it, added] = distinct.emplace(pop[todo[k]].x, unique.size());
+        if (added) unique.push_back(pop[todo[k]].x);
+        slot[k] = it->second;
+      }
+      std::vector<char> ok_unique(unique.size());
+      ParallelFor(unique.size(), threads, [&](std::size_t u) {
         control.ThrowIfCancelled();
-        ok[k] = evaluator.ExactlyStable(pop[todo[k]].x);
+        ok_unique[u] = evaluator.ExactlyStable(unique[u]);
       });
-      checks += todo.size();
+      checks += unique.size();
       for (std::size_t k = 0; k < todo.size(); ++k) {
         pop[todo[k]].verified = true;
-        if (!ok[k]) {
+        if (!ok_unique[slot[k]]) {
           MakeInfeasible(pop[todo[k]], 1);
           ++caught;
         }

@@ -75,9 +75,10 @@ struct FinalReport {
   double wall_time_s = 0;
   bool exact_verified = false;  // the pareto set passed the exact check
   // Diagnostics of this process (not kept in checkpoints): exact eigenvalue
-  // checks of front members, candidates the screen could not decide, front
-  // members the screen passed but the exact check rejected, and children that
-  // took a parent's evaluation (counted in `evaluations` all the same).
+  // checks of front members (one per distinct decision), candidates the
+  // screen could not decide, front members the screen passed but the exact
+  // check rejected, and children that took a parent's evaluation (counted in
+  // `evaluations` all the same).
   std::uint64_t exact_checks = 0, screen_fallbacks = 0, screen_errors_caught = 0;
   std::uint64_t reused_evaluations = 0;
 };
