@@ -19,7 +19,8 @@
 //
 // Per case the open-loop responses are precomputed on a logarithmic grid of W
 // (Simpson's rule in ln W); per candidate each grid point costs one 2 x 2
-// complex solve.
+// complex solve, four points at a time across SIMD lanes
+// (optimise/spectral_kernel.h; portable and AVX2 builds, the same bits).
 #pragma once
 
 #include <array>
@@ -29,6 +30,7 @@
 #include "control/controller_config.h"
 #include "control/pid_channel.h"
 #include "solve/continuous_plant.h"
+#include "solve/objective_batch.h"
 #include "solve/sampled_data.h"
 #include "track/track_irregularity.h"
 
@@ -52,6 +54,12 @@ class SpectralObjectives {
 
   // {3 sigma_y (m), 3 sigma_psi (rad)}.
   std::array<double, 2> Evaluate(const PidGains& lateral, const PidGains& yaw) const;
+  // The same with a chosen build of the kernel (kAvx2 only where available).
+  std::array<double, 2> Evaluate(const PidGains& lateral, const PidGains& yaw,
+                                 BatchIsa isa) const;
+  // The same sum one point after another (the reference the tests hold the
+  // kernel to; equal to rounding, the order of the sum differs).
+  std::array<double, 2> EvaluateSerial(const PidGains& lateral, const PidGains& yaw) const;
   // {sigma_y^2, sigma_psi^2} of the bogie without control (F_c = 0).
   std::array<double, 2> OpenLoopVariance() const;
 
@@ -64,6 +72,10 @@ class SpectralObjectives {
     double weight;       // Simpson weight * W * S_a(W) * amplitude_scale^2
   };
   std::vector<Point> grid_;
+  // The grid as the kernel reads it: spectral_kernel::kFields arrays of
+  // padded_ points each (a multiple of its lanes).
+  std::vector<double> soa_;
+  std::size_t padded_ = 0;
 };
 
 }  // namespace railstab
