@@ -57,7 +57,12 @@ ControllerConfig CandidateEvaluator::Controller(const Decision& x) const {
 std::array<double, 2> CandidateEvaluator::Objectives(const Decision& x) const {
   const ControllerConfig c = Controller(x);
   if (parts_->spectral) return parts_->spectral->Evaluate(c.lateral, c.yaw_gains());
-  return parts_->simulation->Objectives(c);
+  // Through the batched kernel (a batch of one), so that Evaluate and
+  // EvaluateBatch give the same bits (lanes never mix).
+  std::array<double, 2> f;
+  parts_->simulation->ObjectivesBatch(std::span<const ControllerConfig>(&c, 1),
+                                      std::span<std::array<double, 2>>(&f, 1));
+  return f;
 }
 
 bool CandidateEvaluator::ExactlyStable(const Decision& x) const {

@@ -38,8 +38,8 @@ class CandidateEvaluator {
   Evaluation Evaluate(const Decision& x) const;
   // Evaluate of each xs[i] into out[i] (same sizes): the screen per
   // candidate, then TIME_DOMAIN's feasible ones through the batched kernel
-  // (LinearSimulationCase::ObjectivesBatch). Equal to Evaluate up to the
-  // rounding of the batched objectives.
+  // (LinearSimulationCase::ObjectivesBatch). Bit for bit equal to Evaluate,
+  // whose TIME_DOMAIN objectives go through the same kernel.
   void EvaluateBatch(std::span<const Decision> xs, std::span<Evaluation> out) const;
   // Objectives regardless of stability (the reference point at zero gains).
   std::array<double, 2> Objectives(const Decision& x) const;

@@ -1,6 +1,6 @@
 // CandidateEvaluator::EvaluateBatch against Evaluate, one candidate at a
-// time, in both objective modes: the same verdicts, the same objectives
-// (TIME_DOMAIN to the rounding of the batched kernel, SPECTRAL exactly).
+// time, in both objective modes: the same verdicts and the same objectives,
+// bit for bit (both go through the same kernels; lanes never mix).
 #include <cmath>
 #include <random>
 #include <vector>
@@ -22,7 +22,7 @@ TEST(CandidateEvaluator, EvaluateBatchEqualsEvaluate) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0, 200);
     std::vector<Decision> xs(23);
-    for (Decision& x : xs) x = {u(rng), 0.3 * u(rng), 0.01 * u(rng)};
+    for (Decision& x : xs) x = {u(rng), u(rng), u(rng)};
     xs[3] = {0, 0, 0};
     std::vector<Evaluation> batch(xs.size());
     e.EvaluateBatch(xs, batch);
@@ -34,15 +34,7 @@ TEST(CandidateEvaluator, EvaluateBatchEqualsEvaluate) {
       EXPECT_EQ(batch[i].exact, one.exact) << i;
       if (!one.feasible) continue;
       ++feasible;
-      for (int j = 0; j < 2; ++j) {
-        if (mode == ObjectiveMode::kSpectral) {
-          EXPECT_EQ(batch[i].objectives[j], one.objectives[j]) << i;
-        } else {
-          EXPECT_LE(std::abs(batch[i].objectives[j] - one.objectives[j]),
-                    1e-11 * std::abs(one.objectives[j]))
-              << i << " " << j;
-        }
-      }
+      EXPECT_EQ(batch[i].objectives, one.objectives) << i;
     }
     EXPECT_GT(feasible, 3);
     EXPECT_LT(feasible, static_cast<int>(xs.size()));
