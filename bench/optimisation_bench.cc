@@ -26,6 +26,7 @@
 #include "optimise/candidate_evaluator.h"
 #include "optimise/nondominated_sort.h"
 #include "optimise/pid_optimisation.h"
+#include "solve/linear_simulation.h"
 
 namespace {
 
@@ -190,6 +191,27 @@ void Parts() {
       std::printf("  %-22s %9.1f us CPU/candidate (checksum %g; %d of %zu feasible)\n",
                   "evaluate, chunks of 16", 1e6 * cpu / (reps * static_cast<double>(xs.size())),
                   sink / reps, feasible, xs.size());
+    }
+    if (mode == railstab::ObjectiveMode::kTimeDomain) {
+      // The batched kernel alone, both builds, on all 400 candidates (the
+      // unstable ones cost the same per sample).
+      const railstab::LinearSimulationCase sim(c.case_config);
+      std::vector<railstab::ControllerConfig> ks;
+      for (const auto& x : xs) ks.push_back(e.Controller(x));
+      std::vector<std::array<double, 2>> out(ks.size());
+      for (const auto isa : {railstab::BatchIsa::kPortable, railstab::BatchIsa::kAvx2}) {
+        if (!railstab::BatchIsaAvailable(isa)) continue;
+        const std::clock_t c0 = std::clock();
+        int reps = 0;
+        do {
+          sim.ObjectivesBatch(ks, out, isa);
+          ++reps;
+        } while (std::clock() - c0 < CLOCKS_PER_SEC);
+        const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+        std::printf("  %-22s %9.1f us CPU/candidate\n",
+                    isa == railstab::BatchIsa::kAvx2 ? "objectives, AVX2" : "objectives, portable",
+                    1e6 * cpu / (reps * static_cast<double>(ks.size())));
+      }
     }
   }
   std::printf("load after: %s\n", Load().c_str());
