@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <vector>
 
 #include "model/linear_bogie.h"
 #include "solve/continuous_plant.h"
@@ -15,6 +17,15 @@ namespace {
 LinearSimulationConfig WithSeed(LinearSimulationConfig c, std::uint64_t seed) {
   c.track.spectrum.seed = seed;
   return c;
+}
+
+void Accumulate(const std::array<double, 2>& f, std::array<double, 2>& sum,
+                std::array<double, 2>& worst) {
+  for (int j = 0; j < 2; ++j) {
+    sum[j] += f[j];
+    // A NaN propagates: never the better of a comparison.
+    worst[j] = std::isnan(f[j]) || std::isnan(worst[j]) ? NAN : std::max(worst[j], f[j]);
+  }
 }
 
 }  // namespace
@@ -97,14 +108,12 @@ ControllerConfig CandidateEvaluator::Controller(const Decision& x) const {
 std::array<double, 2> CandidateEvaluator::Objectives(const Decision& x) const {
   const ControllerConfig c = Controller(x);
   if (parts_->spectral) return parts_->spectral->Evaluate(c.lateral, c.yaw_gains());
-  std::array<double, 2> sum{0, 0}, worst{0, 0};
+  // Through the batched kernel (a batch of one), as Evaluate: the same bits.
+  std::array<double, 2> sum{0, 0}, worst{0, 0}, f{0, 0};
   for (const auto& sim : parts_->simulations) {
-    const std::array<double, 2> f = sim->Objectives(c);
-    for (int j = 0; j < 2; ++j) {
-      sum[j] += f[j];
-      // A NaN propagates: never the better of a comparison.
-      worst[j] = std::isnan(f[j]) || std::isnan(worst[j]) ? NAN : std::max(worst[j], f[j]);
-    }
+    sim->ObjectivesBatch(std::span<const ControllerConfig>(&c, 1),
+                         std::span<std::array<double, 2>>(&f, 1));
+    Accumulate(f, sum, worst);
   }
   return parts_->Combine(sum, worst, parts_->simulations.size());
 }
@@ -119,64 +128,97 @@ bool CandidateEvaluator::ExactlyFeasible(const ExactVerdict& v) const {
 }
 
 Evaluation CandidateEvaluator::Evaluate(const Decision& x) const {
-  const Parts& p = *parts_;
-  const ControllerConfig c = Controller(x);
   Evaluation e;
-  std::optional<ExactVerdict> exact;
-  auto exact_verdict = [&]() -> const ExactVerdict& {
-    if (!exact) exact = Exact(x);
-    e.exact = true;
-    return *exact;
-  };
-  const ScreenVerdict v = p.screen.Check(c.lateral, c.yaw_gains());
-  e.unstable_poles = v.decided ? v.unstable_poles : exact_verdict().unstable_poles;
-  if (e.unstable_poles > 0) {
-    e.violation = ConstraintViolation(e.unstable_poles, 0, 0);
-    return e;
-  }
-  if (p.margin_screen) {
-    const ScreenVerdict m = p.margin_screen->Check(c.lateral, c.yaw_gains());
-    e.margin_roots = m.decided ? m.unstable_poles : exact_verdict().outside_region;
-    if (e.margin_roots > 0) {
-      e.violation = ConstraintViolation(0, e.margin_roots, 0);
-      return e;
-    }
-  }
-  if (p.spectral) {
-    e.objectives = p.spectral->Evaluate(c.lateral, c.yaw_gains());
-  } else if (!p.config.has_actuator_constraints()) {
-    e.objectives = Objectives(x);
-  } else {
-    std::array<double, 2> sum{0, 0}, worst{0, 0};
-    for (const auto& sim : p.simulations) {
-      const LinearSimulationSummary s = sim->Summarise(c);
-      const std::array<double, 2> f{s.y_s, s.phi_s};
-      for (int j = 0; j < 2; ++j) {
-        sum[j] += f[j];
-        worst[j] = std::isnan(f[j]) || std::isnan(worst[j]) ? NAN : std::max(worst[j], f[j]);
-      }
-      e.max_stroke = std::max(e.max_stroke, s.limits.max_stroke);
-      e.max_coil_force = std::max(e.max_coil_force, s.limits.max_coil_force);
-    }
-    e.objectives = p.Combine(sum, worst, p.simulations.size());
-  }
-  if (!std::isfinite(e.objectives[0]) || !std::isfinite(e.objectives[1])) {
-    e.unstable_poles = std::max(e.unstable_poles, 1);
-    e.violation = ConstraintViolation(e.unstable_poles, 0, 0);
-    return e;
-  }
-  double excess = 0;
-  if (p.config.max_stroke) excess += std::max(0.0, e.max_stroke / *p.config.max_stroke - 1);
-  if (p.config.max_coil_force) {
-    excess += std::max(0.0, e.max_coil_force / *p.config.max_coil_force - 1);
-  }
-  if (excess > 0 || !std::isfinite(excess)) {
-    e.violation = std::isfinite(excess) ? ConstraintViolation(0, 0, excess) : 999.0;
-    if (e.violation <= 0) e.violation = 1e-12;  // an excess too small to print still counts
-    return e;
-  }
-  e.feasible = true;
+  EvaluateBatch(std::span<const Decision>(&x, 1), std::span<Evaluation>(&e, 1));
   return e;
+}
+
+void CandidateEvaluator::EvaluateBatch(std::span<const Decision> xs,
+                                       std::span<Evaluation> out) const {
+  if (xs.size() != out.size()) {
+    throw std::invalid_argument("CandidateEvaluator::EvaluateBatch: one output per decision");
+  }
+  const Parts& p = *parts_;
+  // 1. The stability and margin screens (exact where they cannot decide).
+  std::vector<ControllerConfig> run;
+  std::vector<std::size_t> where;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const ControllerConfig c = Controller(xs[i]);
+    Evaluation& e = out[i];
+    e = Evaluation{};
+    std::optional<ExactVerdict> exact;
+    auto exact_verdict = [&]() -> const ExactVerdict& {
+      if (!exact) exact = Exact(xs[i]);
+      e.exact = true;
+      return *exact;
+    };
+    const ScreenVerdict v = p.screen.Check(c.lateral, c.yaw_gains());
+    e.unstable_poles = v.decided ? v.unstable_poles : exact_verdict().unstable_poles;
+    if (e.unstable_poles > 0) {
+      e.violation = ConstraintViolation(e.unstable_poles, 0, 0);
+      continue;
+    }
+    if (p.margin_screen) {
+      const ScreenVerdict m = p.margin_screen->Check(c.lateral, c.yaw_gains());
+      e.margin_roots = m.decided ? m.unstable_poles : exact_verdict().outside_region;
+      if (e.margin_roots > 0) {
+        e.violation = ConstraintViolation(0, e.margin_roots, 0);
+        continue;
+      }
+    }
+    run.push_back(c);
+    where.push_back(i);
+  }
+  // 2. The objectives of those that passed.
+  if (p.spectral) {
+    for (std::size_t k = 0; k < run.size(); ++k) {
+      out[where[k]].objectives = p.spectral->Evaluate(run[k].lateral, run[k].yaw_gains());
+    }
+  } else if (!p.config.has_actuator_constraints()) {
+    std::vector<std::array<double, 2>> sum(run.size(), {0, 0}), worst(run.size(), {0, 0});
+    std::vector<std::array<double, 2>> f(run.size());
+    for (const auto& sim : p.simulations) {
+      if (run.empty()) break;
+      sim->ObjectivesBatch(run, f);
+      for (std::size_t k = 0; k < run.size(); ++k) Accumulate(f[k], sum[k], worst[k]);
+    }
+    for (std::size_t k = 0; k < run.size(); ++k) {
+      out[where[k]].objectives = p.Combine(sum[k], worst[k], p.simulations.size());
+    }
+  } else {
+    // Peaks need the full loop (one candidate at a time).
+    for (std::size_t k = 0; k < run.size(); ++k) {
+      Evaluation& e = out[where[k]];
+      std::array<double, 2> sum{0, 0}, worst{0, 0};
+      for (const auto& sim : p.simulations) {
+        const LinearSimulationSummary s = sim->Summarise(run[k]);
+        Accumulate({s.y_s, s.phi_s}, sum, worst);
+        e.max_stroke = std::max(e.max_stroke, s.limits.max_stroke);
+        e.max_coil_force = std::max(e.max_coil_force, s.limits.max_coil_force);
+      }
+      e.objectives = p.Combine(sum, worst, p.simulations.size());
+    }
+  }
+  // 3. Non-finite objectives count as unstable; then the actuator limits.
+  for (const std::size_t i : where) {
+    Evaluation& e = out[i];
+    if (!std::isfinite(e.objectives[0]) || !std::isfinite(e.objectives[1])) {
+      e.unstable_poles = std::max(e.unstable_poles, 1);
+      e.violation = ConstraintViolation(e.unstable_poles, 0, 0);
+      continue;
+    }
+    double excess = 0;
+    if (p.config.max_stroke) excess += std::max(0.0, e.max_stroke / *p.config.max_stroke - 1);
+    if (p.config.max_coil_force) {
+      excess += std::max(0.0, e.max_coil_force / *p.config.max_coil_force - 1);
+    }
+    if (excess > 0 || !std::isfinite(excess)) {
+      e.violation = std::isfinite(excess) ? ConstraintViolation(0, 0, excess) : 999.0;
+      if (e.violation <= 0) e.violation = 1e-12;  // an excess too small to print still counts
+      continue;
+    }
+    e.feasible = true;
+  }
 }
 
 std::vector<SeedRun> RunOnSeeds(const OptimisationConfig& config, const ControllerConfig& design,

@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "optimise/exact_stability.h"
@@ -64,7 +65,13 @@ class CandidateEvaluator {
   explicit CandidateEvaluator(const OptimisationConfig& config);
   ~CandidateEvaluator();
 
-  Evaluation Evaluate(const Decision& x) const;
+  Evaluation Evaluate(const Decision& x) const;  // EvaluateBatch of one
+  // Evaluate of each xs[i] into out[i] (same sizes): the constraint screens
+  // per candidate, then the TIME_DOMAIN objectives of those that pass
+  // through the batched kernel on each training seed
+  // (LinearSimulationCase::ObjectivesBatch). A candidate's result depends on
+  // its decision alone, not on the batch.
+  void EvaluateBatch(std::span<const Decision> xs, std::span<Evaluation> out) const;
   // Objectives regardless of stability (the reference point at zero gains),
   // combined over the training seeds.
   std::array<double, 2> Objectives(const Decision& x) const;
