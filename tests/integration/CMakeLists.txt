@@ -11,6 +11,7 @@ add_executable(railstab_integration_tests
   service_auth_test.cc
   service_optimisation_test.cc
   service_optimisation_cli_test.cc
+  service_export_test.cc
   service_loop_bounds_test.cc
   service_interruption_test.cc
   service_actuator_test.cc
