@@ -41,8 +41,30 @@ std::string OptimisationSummary(const v1::Job& job, const std::filesystem::path&
         "selected: kp = {:.3f}, ki = {:.3f}, kd = {:.3f}; y_s = {:.4f} mm, phi_s = {:.4f} mrad\n"
         "  rule: {}\n",
         g.kp(), g.ki(), g.kd(), g.y_s() * 1e3, g.phi_s() * 1e3, ShortRule(g.rule()));
+    if (g.kp_yaw() != g.kp() || g.ki_yaw() != g.ki() || g.kd_yaw() != g.kd()) {
+      text += fmt::format("  yaw: kp = {:.3f}, ki = {:.3f}, kd = {:.3f}\n", g.kp_yaw(),
+                          g.ki_yaw(), g.kd_yaw());
+    }
+    if (s.exact_verified()) {
+      text += fmt::format(
+          "  least damping ratio {:.4f} at {:.2f} Hz, spectral radius {:.7f}\n",
+          g.least_damping_ratio(), g.least_damping_hz(), g.spectral_radius());
+    }
+    if (g.max_stroke() > 0) {
+      text += fmt::format("  peak stroke {:.2f} mm, peak coil force {:.0f} N\n",
+                          g.max_stroke() * 1e3, g.max_coil_force());
+    }
   } else {
-    text += "selected: none (the front has no feasible point)\n";
+    text += fmt::format("selected: none ({})\n",
+                        s.note().empty() ? "the front has no feasible point" : s.note());
+  }
+  if (s.has_validation()) {
+    const v1::OptimisationValidation& v = s.validation();
+    text += fmt::format(
+        "validation on {} other seed(s): y_s = {:.4f} +- {:.4f} mm (training {:.4f}), "
+        "phi_s = {:.4f} +- {:.4f} mrad (training {:.4f})\n",
+        v.seeds(), v.mean_y_s() * 1e3, v.std_y_s() * 1e3, v.training_y_s() * 1e3,
+        v.mean_phi_s() * 1e3, v.std_phi_s() * 1e3, v.training_phi_s() * 1e3);
   }
   text += fmt::format("stability of the front: {}\n",
                       s.exact_verified() ? "every point passed the exact eigenvalue check"

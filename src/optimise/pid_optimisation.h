@@ -46,8 +46,8 @@ namespace railstab {
 
 struct ParetoPoint {
   double kp = 0, ki = 0, kd = 0;
-  double kp_yaw = 0, ki_yaw = 0, kd_yaw = 0;  // separate_gains; else equal to the above
   double y_s = 0, phi_s = 0;  // m, rad
+  double kp_yaw = 0, ki_yaw = 0, kd_yaw = 0;  // separate_gains; else equal to kp, ki, kd
   // From the exact check (verified members: the final front), else NaN:
   // least damping ratio of the closed-loop modes, its damped frequency (Hz),
   // and the spectral radius of the sampled loop.

@@ -162,8 +162,11 @@ TEST(OptimisationConversion, SummaryAndEventCarryTheReport) {
 
 TEST(OptimisationConversion, CsvFilesReadBackExactly) {
   std::ostringstream pareto;
-  WriteParetoCsv(pareto, {{0.1, 2, 3, 1.0 / 3, 2e-3}});
-  EXPECT_EQ(pareto.str(), "kp,ki,kd,y_s,phi_s\n0.1,2,3,0.3333333333333333,0.002\n");
+  WriteParetoCsv(pareto, {{0.1, 2, 3, 1.0 / 3, 2e-3, 0.1, 2, 3, 0.05, 16.5, 0.999, 0.02, 1500}});
+  EXPECT_EQ(pareto.str(),
+            "kp,ki,kd,y_s,phi_s,kp_yaw,ki_yaw,kd_yaw,least_damping_ratio,least_damping_hz,"
+            "spectral_radius,max_stroke,max_coil_force\n"
+            "0.1,2,3,0.3333333333333333,0.002,0.1,2,3,0.05,16.5,0.999,0.02,1500\n");
   std::ostringstream generations;
   WriteGenerationsCsv(generations, {{0, 16, 1e-5, 0.007, 0.002, 0.5}});
   EXPECT_EQ(generations.str(),
