@@ -12,9 +12,14 @@ packages=(
   libsqlite3-dev libcli11-dev liblapacke-dev
   python3 python3-grpcio python3-grpc-tools
   python3-protobuf python3-pandas python3-pytest
-  libcpp-httplib-dev chromium
+  libcpp-httplib-dev openssl python3-yaml python3-matplotlib
 )
-# chromium: the dashboard's browser test (docs/dashboard.md). Its npm
+# openssl: the TLS integration test makes its certificate with it.
+# python3-yaml: the Kubernetes manifests' check (deploy/k8s, docs/deploy.md).
+# python3-matplotlib: `railstab plot` and its test.
+if [ -z "${RAILSTAB_DEPS_NO_BROWSER:-}" ]; then packages+=(chromium); fi
+# chromium (left out with RAILSTAB_DEPS_NO_BROWSER=1, as in the Dockerfile):
+# the dashboard's browser test (docs/dashboard.md). Its npm
 # packages (uPlot, playwright-core 1.66, which needs Node.js >= 20) come with
 # the machine's Node.js and npm; Debian 12's Node.js is 18, so it is not
 # installed here: without npm the page has no plots and the browser test
