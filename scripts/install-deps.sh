@@ -12,10 +12,11 @@ packages=(
   libsqlite3-dev libcli11-dev liblapacke-dev
   python3 python3-grpcio python3-grpc-tools
   python3-protobuf python3-pandas python3-pytest
-  libcpp-httplib-dev openssl python3-yaml python3-matplotlib
+  libcpp-httplib-dev openssl python3-yaml python3-kubernetes python3-matplotlib
 )
 # openssl: the TLS integration test makes its certificate with it.
-# python3-yaml: the Kubernetes manifests' check (deploy/k8s, docs/deploy.md).
+# python3-yaml, python3-kubernetes (its API models): the check of the
+# Kubernetes manifests (deploy/k8s, docs/deploy.md).
 # python3-matplotlib: `railstab plot` and its test.
 if [ -z "${RAILSTAB_DEPS_NO_BROWSER:-}" ]; then packages+=(chromium); fi
 # chromium (left out with RAILSTAB_DEPS_NO_BROWSER=1, as in the Dockerfile):

@@ -49,3 +49,11 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
+
+# deploy/k8s/ checked without a cluster: field names against Debian's
+# python3-kubernetes models, flags and ports against railstab-server --help
+# (docs/deploy.md). Debian's interpreter: python3-yaml, python3-kubernetes.
+add_test(NAME k8s_manifests
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/check_k8s_manifests.py
+          ${PROJECT_SOURCE_DIR}/deploy/k8s $<TARGET_FILE:railstab-server>)
+set_tests_properties(k8s_manifests PROPERTIES LABELS unit)
