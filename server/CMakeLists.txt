@@ -11,6 +11,7 @@ add_library(railstab_service STATIC
   http_dashboard.cc
   job_service.cc
   metrics.cc
+  reflection_auth.cc
   service_host.cc
   status_mapping.cc
   stream_reactors.cc

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "core/errors.h"
 #include "cosim_reactor.h"
 #include "railstab/v1/job_state.h"
 #include "runner/event_feed.h"
@@ -69,6 +70,15 @@ grpc::ServerUnaryReactor* JobServiceImpl::CancelJob(grpc::CallbackServerContext*
                                                     const v1::CancelJobRequest* request,
                                                     v1::Job* response) {
   return Answer(context, auth_, [&] { *response = runner_.Cancel(request->job_id()); });
+}
+
+grpc::ServerUnaryReactor* JobServiceImpl::DeleteJob(grpc::CallbackServerContext* context,
+                                                    const v1::DeleteJobRequest* request,
+                                                    v1::Job* response) {
+  return Answer(context, auth_, [&] {
+    if (request->job_id().empty()) throw railstab::InvalidArgument("job_id: required (a job id from SubmitJob)");
+    *response = runner_.Delete(request->job_id());
+  });
 }
 
 grpc::ServerUnaryReactor* JobServiceImpl::EmergencyStop(grpc::CallbackServerContext* context,

@@ -34,6 +34,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--grace", grace_s, "seconds running jobs get to finish on SIGTERM/SIGINT")
       ->capture_default_str();
+  app.add_option("--retain-days", options.retention.retain_days,
+                 "delete finished jobs (and their result files) this many days after they "
+                 "finished; 0: keep them")
+      ->capture_default_str()->check(CLI::Range(0.0, 36500.0));
+  app.add_option("--max-jobs", options.retention.max_jobs,
+                 "keep at most this many jobs: the oldest finished ones are deleted beyond; "
+                 "queued and running jobs are never deleted; 0: no limit")
+      ->capture_default_str()->check(CLI::Range(std::int64_t{0}, std::int64_t{100000000}));
+  int prune_interval_s = 600;
+  app.add_option("--prune-interval", prune_interval_s,
+                 "seconds between retention passes (--retain-days, --max-jobs; also one at start)")
+      ->capture_default_str()->check(CLI::Range(1, 86400));
   app.add_option("--tls-cert", options.tls_cert_file, "PEM certificate chain (enables TLS)");
   app.add_option("--tls-key", options.tls_key_file, "PEM private key");
   app.add_option("--token-file", token_file, "require 'authorization: Bearer <token>'");
@@ -59,6 +71,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  options.prune_interval = std::chrono::seconds(prune_interval_s);
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("railstab-server"));
   spdlog::set_level(spdlog::level::from_str(log_level));

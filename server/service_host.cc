@@ -12,6 +12,7 @@
 
 #include "job_service.h"
 #include "kinds/job_kinds.h"
+#include "reflection_auth.h"
 
 namespace railstab::server {
 namespace {
@@ -65,6 +66,16 @@ void ServiceHost::Start() {
   if (interrupted || requeued) {
     spdlog::info("recovered the store: {} job(s) interrupted, {} re-queued", interrupted, requeued);
   }
+  const auto now_s = [] {
+    return std::chrono::duration_cast<std::chrono::seconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+  try {
+    jobs::PruneJobs(*runner_, *store_, options_.retention, now_s());
+  } catch (const std::exception& e) {
+    spdlog::warn("retention: {}", e.what());
+  }
   service_ = std::make_unique<JobServiceImpl>(*store_, *hub_, *runner_, TokenAuth(options_.token));
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -75,12 +86,31 @@ void ServiceHost::Start() {
   }
   builder.SetMaxReceiveMessageSize(kMaxMessageBytes);
   builder.RegisterService(service_.get());
+  // Reflection needs the token too when auth is on (reflection_auth.h).
+  if (auto interceptors = ReflectionAuthInterceptors(TokenAuth(options_.token));
+      !interceptors.empty()) {
+    builder.experimental().SetInterceptorCreators(std::move(interceptors));
+  }
   server_ = builder.BuildAndStart();
   if (!server_ || (!options_.listen.empty() && port_ == 0)) {
     throw std::runtime_error("cannot listen on " + options_.listen);
   }
   server_->GetHealthCheckService()->SetServingStatus(true);
   runner_->Start();
+  if (options_.retention.enabled()) {
+    pruner_ = std::thread([this, now_s] {
+      std::unique_lock lock(pruner_mutex_);
+      while (!pruner_wake_.wait_for(lock, options_.prune_interval, [this] { return pruner_stop_; })) {
+        lock.unlock();
+        try {
+          jobs::PruneJobs(*runner_, *store_, options_.retention, now_s());
+        } catch (const std::exception& e) {
+          spdlog::warn("retention: {}", e.what());
+        }
+        lock.lock();
+      }
+    });
+  }
   if (!options_.http.listen.empty()) {
     dashboard_ = std::make_unique<HttpDashboard>(options_.http, *store_, *hub_, *runner_, *metrics_,
                                                  TokenAuth(options_.token));
@@ -99,6 +129,14 @@ std::shared_ptr<grpc::Channel> ServiceHost::InProcessChannel() {
 void ServiceHost::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_ || !server_) return;
   shut_down_ = true;
+  if (pruner_.joinable()) {
+    {
+      std::lock_guard lock(pruner_mutex_);
+      pruner_stop_ = true;
+    }
+    pruner_wake_.notify_all();
+    pruner_.join();
+  }
   server_->GetHealthCheckService()->SetServingStatus(false);
   spdlog::info("shutting down: no new jobs, {} running get {} ms to finish", runner_->running(),
                grace.count());

@@ -6,6 +6,9 @@
 #pragma once
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -17,6 +20,7 @@
 #include "kinds/job_kinds.h"
 #include "metrics.h"
 #include "runner/job_runner.h"
+#include "runner/retention.h"
 
 namespace railstab::server {
 
@@ -29,6 +33,8 @@ struct ServerOptions {
   std::string token;          // non-empty: bearer-token auth
   jobs::KindOptions kinds;    // HIL rigs, the emulator's path
   HttpOptions http;           // listen non-empty: the dashboard and /metrics
+  jobs::RetentionPolicy retention;  // finished jobs pruned at start and periodically
+  std::chrono::seconds prune_interval{600};
 };
 
 class JobServiceImpl;
@@ -63,6 +69,11 @@ class ServiceHost {
   std::unique_ptr<JobServiceImpl> service_;
   std::unique_ptr<HttpDashboard> dashboard_;
   std::unique_ptr<grpc::Server> server_;
+  // Retention (options_.retention): prunes every prune_interval until Shutdown.
+  std::thread pruner_;
+  std::mutex pruner_mutex_;
+  std::condition_variable pruner_wake_;
+  bool pruner_stop_ = false;
   int port_ = 0;
   bool shut_down_ = false;
 };

@@ -19,8 +19,12 @@ bool ConstantTimeEqual(std::string_view a, std::string_view b) {
 }  // namespace
 
 grpc::Status TokenAuth::Check(const grpc::CallbackServerContext& context) const {
+  return CheckMetadata(context.client_metadata());
+}
+
+grpc::Status TokenAuth::CheckMetadata(
+    const std::multimap<grpc::string_ref, grpc::string_ref>& metadata) const {
   if (!enabled()) return grpc::Status::OK;
-  const auto& metadata = context.client_metadata();
   auto it = metadata.find("authorization");
   if (it == metadata.end()) {
     return {grpc::StatusCode::UNAUTHENTICATED,

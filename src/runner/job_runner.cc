@@ -154,6 +154,23 @@ v1::Job JobRunner::Cancel(const std::string& id) {
   return *record;
 }
 
+v1::Job JobRunner::Delete(const std::string& id) {
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto* jobs : {&running_, &queued_}) {
+      if (jobs->contains(id)) {
+        throw FailedPrecondition(fmt::format(
+            "job {} is {}: only a finished job can be deleted (cancel it first)", id,
+            jobs == &running_ ? "RUNNING" : "QUEUED"));
+      }
+    }
+  }
+  auto record = store_.DeleteJob(id);
+  if (!record) throw NotFound(fmt::format("no job with id '{}'", id));
+  spdlog::info("job {} ({}) deleted", id, v1::JobState_Name(record->state()));
+  return *record;
+}
+
 v1::Job JobRunner::EmergencyStop(const std::string& id, const std::string& reason) {
   {
     std::lock_guard lock(mutex_);

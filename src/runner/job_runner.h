@@ -64,6 +64,11 @@ class JobRunner {
   // As Cancel, with the run's emergency-stop flag set first (RunControl).
   v1::Job EmergencyStop(const std::string& id, const std::string& reason);
 
+  // Deletes a finished job with its events and result files and returns it
+  // as it was; FailedPrecondition (naming the state) for a queued or
+  // running job, NotFound for an unknown id.
+  v1::Job Delete(const std::string& id);
+
   // Stops taking jobs and starting queued ones; waits up to `grace` for
   // running jobs, then interrupts the rest (INTERRUPTED, or QUEUED to resume
   // at the next start when they have a checkpoint) and joins the

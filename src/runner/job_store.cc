@@ -231,6 +231,58 @@ std::vector<std::string> JobStore::JobIdsInState(v1::JobState state) const {
   return ids;
 }
 
+std::optional<v1::Job> JobStore::DeleteJob(std::string_view id) {
+  v1::Job job;
+  {
+    std::lock_guard lock(write_mutex_);
+    SqliteTransaction tx(*write_db_);
+    SqliteStatement select(write_db_->handle(), "SELECT record FROM jobs WHERE id = ?");
+    select.Bind(1, id);
+    if (!select.Step()) return std::nullopt;
+    job = Parse<v1::Job>(select.Blob(0));
+    if (job.state() == v1::QUEUED || job.state() == v1::RUNNING) {
+      throw FailedPrecondition(fmt::format("job {} is {}: only a finished job can be deleted "
+                                           "(cancel it first)",
+                                           id, v1::JobState_Name(job.state())));
+    }
+    for (const char* sql : {"DELETE FROM events WHERE job_id = ?",
+                            "DELETE FROM checkpoints WHERE job_id = ?",
+                            "DELETE FROM jobs WHERE id = ?"}) {
+      SqliteStatement(write_db_->handle(), sql).Bind(1, id).Run();
+    }
+    tx.Commit();
+  }
+  std::error_code error;
+  std::filesystem::remove_all(JobFolder(id), error);
+  if (error) {
+    throw StoreError(fmt::format("job {} deleted, but not its folder: {}", id, error.message()));
+  }
+  return job;
+}
+
+std::vector<JobStore::FinishedJob> JobStore::FinishedJobs() const {
+  std::lock_guard lock(read_mutex_);
+  SqliteStatement select(read_db_->handle(),
+                         "SELECT record FROM jobs WHERE state IN (?, ?, ?, ?) ORDER BY seq");
+  int index = 1;
+  for (v1::JobState state : {v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::INTERRUPTED}) {
+    select.Bind(index++, static_cast<std::int64_t>(state));
+  }
+  std::vector<FinishedJob> jobs;
+  while (select.Step()) {
+    const v1::Job job = Parse<v1::Job>(select.Blob(0));
+    jobs.push_back({job.id(), job.has_finished_at() ? job.finished_at().seconds()
+                                                    : job.created_at().seconds()});
+  }
+  return jobs;
+}
+
+std::int64_t JobStore::JobCount() const {
+  std::lock_guard lock(read_mutex_);
+  SqliteStatement select(read_db_->handle(), "SELECT COUNT(*) FROM jobs");
+  return select.Step() ? select.Int(0) : 0;
+}
+
 std::vector<v1::JobEvent> JobStore::ReadEvents(std::string_view id, std::uint64_t from_sequence,
                                                std::size_t limit) const {
   std::lock_guard lock(read_mutex_);

@@ -102,6 +102,20 @@ class JobStore {
   // Ids of the jobs in `state`, oldest first.
   std::vector<std::string> JobIdsInState(v1::JobState state) const;
 
+  // Deletes a finished job's row, events and checkpoint in one transaction,
+  // then its result folder; returns the job as it was (nullopt: no such
+  // job). A QUEUED or RUNNING job is left alone: FailedPrecondition naming
+  // its state.
+  std::optional<v1::Job> DeleteJob(std::string_view id);
+  // Finished jobs (SUCCEEDED, FAILED, CANCELLED, INTERRUPTED), oldest first,
+  // and how many jobs there are in all (retention.h).
+  struct FinishedJob {
+    std::string id;
+    std::int64_t finished_at_s;  // Unix seconds; created_at when never finished
+  };
+  std::vector<FinishedJob> FinishedJobs() const;
+  std::int64_t JobCount() const;
+
   // Events with sequence >= from_sequence, in order, at most `limit`.
   std::vector<v1::JobEvent> ReadEvents(std::string_view id, std::uint64_t from_sequence,
                                        std::size_t limit) const;
