@@ -14,6 +14,7 @@
 #include "core/errors.h"
 #include "health_check.h"
 #include "job_client.h"
+#include "json_output.h"
 #include "output.h"
 #include "progress_display.h"
 #include "railstab/v1/job_state.h"
@@ -247,19 +248,30 @@ int ListCommand(const ConnectionOptions& options, const std::vector<std::string>
 }
 
 int FetchCommand(const ConnectionOptions& options, const std::string& job_id,
-                 const std::filesystem::path& out) {
+                 const std::filesystem::path& out, bool json) {
   Connection connection = Connection::Open(options);
-  for (const std::string& name : FetchResults(connection, job_id, out)) {
+  const std::vector<std::string> names = FetchResults(connection, job_id, out);
+  if (json) {
+    std::printf("%s\n", FetchJson(job_id, out, names).c_str());
+    return kExitOk;
+  }
+  for (const std::string& name : names) {
     std::printf("%s\n", (out / name).string().c_str());
   }
   return kExitOk;
 }
 
-int HealthCommand(const ConnectionOptions& options, double timeout_s) {
+int HealthCommand(const ConnectionOptions& options, double timeout_s, bool json) {
   std::string detail;
   const Health health = CheckHealth(
       MakeChannel(options), std::chrono::milliseconds(static_cast<long>(timeout_s * 1000)),
       &detail);
+  if (json) {
+    std::printf("%s\n", HealthJson(options.server, health, detail).c_str());
+    return health == Health::kServing      ? kExitOk
+           : health == Health::kNotServing ? kExitJobNotSucceeded
+                                           : kExitError;
+  }
   switch (health) {
     case Health::kServing:
       std::printf("SERVING\n");

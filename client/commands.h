@@ -41,9 +41,10 @@ int StatusCommand(const ConnectionOptions& connection, const std::string& job_id
 int CancelCommand(const ConnectionOptions& connection, const std::string& job_id, bool json);
 int ListCommand(const ConnectionOptions& connection, const std::vector<std::string>& states,
                 const std::vector<std::string>& kinds, bool json);
+// json: {"job_id":..., "files":[paths]} / {"server":..., "status":"SERVING"|...}
 int FetchCommand(const ConnectionOptions& connection, const std::string& job_id,
-                 const std::filesystem::path& out);
-int HealthCommand(const ConnectionOptions& connection, double timeout_s);
+                 const std::filesystem::path& out, bool json = false);
+int HealthCommand(const ConnectionOptions& connection, double timeout_s, bool json = false);
 // EmergencyStop: a HIL session goes to its safe state at once.
 int EmergencyStopCommand(const ConnectionOptions& connection, const std::string& job_id,
                          const std::string& reason, bool json);

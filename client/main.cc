@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "latency_check.h"
+#include "service_commands.h"
 
 namespace {
 
@@ -110,6 +111,9 @@ int main(int argc, char** argv) {
   auto* health_cmd = app.add_subcommand("health", "check the server's gRPC health (exit 0: SERVING)");
   AddConnection(health_cmd, connection, true);
   health_cmd->add_option("--timeout", timeout_s, "seconds")->capture_default_str();
+  health_cmd->add_flag("--json", json, "print one JSON object on stdout");
+  // delete, plot (service_commands.h)
+  const auto service_commands = AddServiceCommands(app, connection, AddConnection);
 
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
@@ -123,8 +127,9 @@ int main(int argc, char** argv) {
     if (*status_cmd) code = StatusCommand(connection, job_id, json);
     if (*cancel_cmd) code = CancelCommand(connection, job_id, json);
     if (*list_cmd) code = ListCommand(connection, states, kinds, json);
-    if (*fetch_cmd) code = FetchCommand(connection, job_id, out);
-    if (*health_cmd) code = HealthCommand(connection, timeout_s);
+    if (*fetch_cmd) code = FetchCommand(connection, job_id, out, json);
+    if (*health_cmd) code = HealthCommand(connection, timeout_s, json);
+    RunServiceCommands(*service_commands, connection, code);
     if (*estop_cmd) code = EmergencyStopCommand(connection, job_id, reason, json);
   } catch (...) {
     code = ReportError(std::current_exception());

@@ -14,9 +14,10 @@ add_executable(railstab_integration_tests
   service_loop_bounds_test.cc
   service_interruption_test.cc
   service_actuator_test.cc
+  service_admin_test.cc
   hil_session_test.cc)
 target_link_libraries(railstab_integration_tests PRIVATE
-  railstab_client railstab_hil GTest::gtest GTest::gtest_main)
+  railstab_client railstab_hil GTest::gtest GTest::gtest_main gRPC::grpc++_reflection)
 target_compile_definitions(railstab_integration_tests PRIVATE
   RAILSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RAILSTAB_SERVER_BIN="$<TARGET_FILE:railstab-server>"
