@@ -8,7 +8,10 @@ services:
       dockerfile: Dockerfile
       target: runtime
     image: railstab:latest
-    command: ["--listen", "0.0.0.0:50051", "--workers", "2", "--grace", "20", "--log-level", "info"]
+    command: ["--listen", "0.0.0.0:50051", "--workers", "2", "--grace", "20",
+              "--retain-days", "30", "--log-level", "info"]
+    # A small init as PID 1 passes SIGTERM on to the server.
+    init: true
     # Published on the host's loopback only; for remote access add
     # --token-file (a secret) and --tls-cert/--tls-key.
     ports:
@@ -19,10 +22,10 @@ services:
     # INTERRUPTED; compose must wait a little longer than that.
     stop_grace_period: 30s
     restart: unless-stopped
-    healthcheck:
-      test: ["CMD", "railstab", "health", "--server", "127.0.0.1:50051", "--timeout", "3"]
-      interval: 10s
-      timeout: 5s
-      retries: 3
+    # The image's HEALTHCHECK (railstab health on 127.0.0.1:50051). With TLS
+    # set RAILSTAB_HEALTH_ARGS / RAILSTAB_HEALTH_SERVER (docs/deploy.md):
+    # environment:
+    #   RAILSTAB_HEALTH_SERVER: localhost:50051
+    #   RAILSTAB_HEALTH_ARGS: --ca-cert /run/secrets/ca.pem
 volumes:
   railstab-data:
