@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   auto* fetch_cmd = app.add_subcommand("fetch", "download a finished job's result files");
   fetch_cmd->add_option("id", job_id, "job id")->required();
   fetch_cmd->add_option("--out", out, "folder for the files")->required();
+  fetch_cmd->add_flag("--json", json, "print one JSON object on stdout");
   AddConnection(fetch_cmd, connection, true);
 
   std::string reason;

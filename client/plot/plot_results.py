@@ -67,7 +67,9 @@ def main():
         ys = (lateral or numeric[1:])[:4]
         for name in ys:
             ax.plot(columns[x], columns[name], label=name, linewidth=0.8)
-        ax.set_xlabel(x)
+        ax.set_xlabel(x + (" (s)" if x == "t" else ""))
+        if lateral:
+            ax.set_ylabel("lateral displacement (m)")
         if ys:
             ax.legend(loc="best", fontsize="small")
     ax.set_title(f"{title}: {found.name}")

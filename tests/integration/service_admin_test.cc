@@ -156,14 +156,16 @@ int RunServer(const std::vector<std::string>& args, std::string* err) {
 
 TEST(ServiceRetention, BadFlagsNameTheFieldAndRange) {
   std::string err;
-  EXPECT_NE(RunServer({"--max-jobs", "-1"}, &err), 0);
+  EXPECT_NE(RunServer({"--max-jobs=-1"}, &err), 0);
   EXPECT_NE(err.find("--max-jobs"), std::string::npos) << err;
-  EXPECT_NE(err.find("[0 - 100000000]"), std::string::npos) << err;
-  EXPECT_NE(RunServer({"--retain-days", "-2"}, &err), 0);
+  EXPECT_NE(err.find("not in range 0 to 100000000"), std::string::npos) << err;
+  EXPECT_NE(RunServer({"--retain-days=-2"}, &err), 0);
   EXPECT_NE(err.find("--retain-days"), std::string::npos) << err;
-  EXPECT_NE(err.find("[0 - 36500]"), std::string::npos) << err;
-  EXPECT_NE(RunServer({"--prune-interval", "0"}, &err), 0);
+  EXPECT_NE(err.find("not in range 0"), std::string::npos) << err;
+  EXPECT_NE(err.find("36500"), std::string::npos) << err;
+  EXPECT_NE(RunServer({"--prune-interval=0"}, &err), 0);
   EXPECT_NE(err.find("--prune-interval"), std::string::npos) << err;
+  EXPECT_NE(err.find("not in range 1 to 86400"), std::string::npos) << err;
 }
 
 // One ServerReflectionInfo exchange (list_services) with messages built
