@@ -44,21 +44,24 @@ fail() { echo "container-test: FAILED: $*" >&2; exit 1; }
   "this script needs root (debootstrap chroots, podman's overlay storage and bridge network)"
 
 need=()
-for tool in podman runc debootstrap buildah; do command -v "$tool" >/dev/null || need+=("$tool"); done
+for tool in podman runc debootstrap buildah catatonit; do command -v "$tool" >/dev/null || need+=("$tool"); done
 if [ ${#need[@]} -gt 0 ]; then
   say "installing ${need[*]}"
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-    podman runc debootstrap buildah netavark aardvark-dns iptables \
+    podman runc debootstrap buildah catatonit netavark aardvark-dns iptables \
     || forbidden "apt-get install ${need[*]}" "the package mirror or dpkg refused (see above)"
 fi
 
 # A private podman configuration: runc (crun refuses a hybrid cgroup
 # hierarchy), cgroupfs (no systemd here), events in a file (no journald),
-# overlay storage in the work folder, ulimits the server's threads fit in.
+# overlay storage in the work folder, ulimits the server's threads fit in,
+# catatonit for --init where Debian puts it.
 mkdir -p "$work"
 cat > "$work/containers.conf" <<EOF
 [containers]
 default_ulimits = ["nofile=20000:20000", "nproc=32768:32768"]
+# --init: Debian installs catatonit in /usr/bin, not where podman looks.
+init_path = "$(command -v catatonit || echo /usr/libexec/podman/catatonit)"
 [engine]
 runtime = "runc"
 cgroup_manager = "cgroupfs"
