@@ -8,7 +8,7 @@
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/dynamic_message.h>
-#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/support/sync_stream.h>
 #include <grpcpp/support/byte_buffer.h>
 #include <gtest/gtest.h>
@@ -176,6 +176,10 @@ struct ReflectionAnswer {
 };
 
 ReflectionAnswer ListServices(client::Connection& connection) {
+  // A reference into the reflection library, so that it is linked and its
+  // message types are in the generated pool.
+  static void (*volatile plugin)() = &grpc::reflection::InitProtoReflectionServerBuilderPlugin;
+  (void)plugin;
   namespace pb = google::protobuf;
   const pb::DescriptorPool* pool = pb::DescriptorPool::generated_pool();
   const pb::Descriptor* request_type =
@@ -224,6 +228,7 @@ TEST(ServiceReflection, NeedsTheTokenWhenAuthIsOn) {
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAUTHENTICATED)
       << refused.status.error_message();
   EXPECT_EQ(refused.text.find("railstab.v1.JobService"), std::string::npos) << refused.text;
+  EXPECT_NE(refused.text.find("error_code: 16"), std::string::npos) << refused.text;
   auto wrong_token = server.Connect("not-the-token");
   const ReflectionAnswer wrong = ListServices(wrong_token);
   EXPECT_EQ(wrong.status.error_code(), grpc::StatusCode::UNAUTHENTICATED);
