@@ -41,9 +41,9 @@ TEST(Retention, CountLimitTakesTheOldestFinishedAndCountsActiveJobs) {
 }
 
 TEST(Retention, BothLimitsTogether) {
-  // Age takes a and b; then 4 jobs left of 5, at most 2: c and d go too.
+  // 5 jobs (one active): age takes a and b, 3 left, at most 2: c goes too.
   EXPECT_EQ(JobsToPrune(Finished(), 5, {.retain_days = 3, .max_jobs = 2}, kNow),
-            (std::vector<std::string>{"a", "b", "c", "d"}));
+            (std::vector<std::string>{"a", "b", "c"}));
   EXPECT_EQ(JobsToPrune(Finished(), 4, {.retain_days = 3, .max_jobs = 3}, kNow),
             (std::vector<std::string>{"a", "b"}));
 }
