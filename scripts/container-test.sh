@@ -5,9 +5,11 @@
 # checks that the job store survived a restart. Not part of CI (the image
 # build compiles and tests the whole project: many minutes). docs/deploy.md.
 #
-#   sudo scripts/container-test.sh [--committed] [--keep]
-#     --committed  build from `git archive HEAD` (not the work tree)
-#     --keep       leave the image, container and volume behind
+#   sudo scripts/container-test.sh [--committed | --context DIR] [--keep]
+#     --committed    build from `git archive HEAD` (not the work tree)
+#     --context DIR  build from DIR (e.g. the last --committed context again:
+#                    the layer cache makes that quick)
+#     --keep         leave the image, container and volume behind
 #
 # Environment: RAILSTAB_CT_DIR (work folder, default /var/tmp/railstab-ct),
 # RAILSTAB_CT_PORT (host port, default 50151), RAILSTAB_CT_SPEC (job spec
@@ -24,12 +26,15 @@ name=railstab-ct
 volume=railstab-ct-data
 committed=0
 keep=0
-for arg in "$@"; do
-  case "$arg" in
+context=""
+while [ $# -gt 0 ]; do
+  case "$1" in
     --committed) committed=1 ;;
+    --context) context="$2"; shift ;;
     --keep) keep=1 ;;
-    *) echo "usage: $0 [--committed] [--keep]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--committed | --context DIR] [--keep]" >&2; exit 2 ;;
   esac
+  shift
 done
 
 say() { echo "container-test: $*"; }
@@ -112,7 +117,7 @@ EOF
   say "base image imported in $(( $(date +%s) - t0 )) s"
 fi
 
-context="$repo"
+context="${context:-$repo}"
 if [ "$committed" -eq 1 ]; then
   context="$work/context"
   rm -rf "$context" && mkdir -p "$context"
@@ -131,7 +136,7 @@ podman build --format docker --network host --pull=never \
 build_s=$(( $(date +%s) - t0 ))
 size=$(podman image inspect --format '{{.Size}}' "$image")
 say "image built in ${build_s} s; size $(( size / 1000000 )) MB ($size bytes)"
-podman image inspect --format '{{json .Config.Healthcheck}}' "$image" | grep -q railstab \
+podman image inspect --format '{{json .HealthCheck}}' "$image" | grep -q railstab \
   || fail "the image has no HEALTHCHECK"
 
 podman rm -f "$name" >/dev/null 2>&1 || true
