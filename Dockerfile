@@ -28,9 +28,13 @@ COPY . .
 RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DRAILSTAB_BUILD_BENCH=OFF \
  && cmake --build /build -j"$(nproc)"
 
+# The HIL session tests (HilSessionTest.*) pace a 1 kHz loop against the
+# wall clock with rules on late wakes and overruns; an image build shares
+# the machine with everything else and has no real-time scheduling, so they
+# are left to `ctest -L integration` on a quiet host (docs/hil.md).
 FROM build AS test
 RUN ctest --test-dir /build --output-on-failure -L unit \
- && ctest --test-dir /build --output-on-failure -L integration
+ && ctest --test-dir /build --output-on-failure -L integration -E '^HilSessionTest\.'
 
 # Built on the test stage, so an image exists only if the tests pass.
 # Collect the binaries and the names of the Debian packages owning exactly

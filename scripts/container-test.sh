@@ -12,6 +12,7 @@
 #     --keep         leave the image, container and volume behind
 #
 # Environment: RAILSTAB_CT_DIR (work folder, default /var/tmp/railstab-ct),
+# RAILSTAB_CT_DOCKERFILE (default: the context's Dockerfile),
 # RAILSTAB_CT_PORT (host port, default 50151), RAILSTAB_CT_SPEC (job spec
 # inside the image, default the passive example).
 set -euo pipefail
@@ -131,7 +132,7 @@ say "podman build (compiles and tests the project: many minutes)"
 t0=$(date +%s)
 podman build --format docker --network host --pull=never \
   --build-arg BASE_IMAGE="$base_tag" --build-arg RUNTIME_IMAGE="$base_tag" \
-  --target runtime -t "$image" -f "$context/Dockerfile" "$context" >"$work/build.log" 2>&1 \
+  --target runtime -t "$image" -f "${RAILSTAB_CT_DOCKERFILE:-$context/Dockerfile}" "$context" >"$work/build.log" 2>&1 \
   || { tail -n 40 "$work/build.log" >&2; fail "podman build (log: $work/build.log)"; }
 build_s=$(( $(date +%s) - t0 ))
 size=$(podman image inspect --format '{{.Size}}' "$image")
