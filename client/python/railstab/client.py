@@ -187,6 +187,13 @@ class Client:
         """
         return job_from_proto(self._unary("CancelJob", pb.CancelJobRequest(job_id=job_id)))
 
+    def delete(self, job_id: str) -> Job:
+        """Removes a finished job with its events and result files; returns it as it was.
+
+        A queued or running job raises :class:`PreconditionError` (cancel it first).
+        """
+        return job_from_proto(self._unary("DeleteJob", pb.DeleteJobRequest(job_id=job_id)))
+
     def watch(self, job_id: str, from_sequence: int = 1, *, reconnect: bool = True) -> "JobWatch":
         """The job's events from ``from_sequence``: stored ones, then live ones.
 

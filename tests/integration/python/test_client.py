@@ -113,6 +113,14 @@ def test_download_writes_every_result_file(client, tmp_path):
     assert summary["y_s"] == pytest.approx(job.summary["y_s"])
 
 
+def test_delete_removes_a_finished_job(client):
+    job = client.run(SHORT, progress=False)
+    deleted = client.delete(job.id)
+    assert deleted.id == job.id and deleted.state == "SUCCEEDED"
+    with pytest.raises(railstab.NotFoundError):
+        client.get(job.id)
+
+
 def test_cancel_stops_a_running_job(client):
     job = client.submit(LONG)
     watch = client.watch(job.id)
