@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "latency_check.h"
+#include "service_commands.h"
 
 namespace {
 
@@ -82,6 +83,7 @@ int main(int argc, char** argv) {
   auto* fetch_cmd = app.add_subcommand("fetch", "download a finished job's result files");
   fetch_cmd->add_option("id", job_id, "job id")->required();
   fetch_cmd->add_option("--out", out, "folder for the files")->required();
+  fetch_cmd->add_flag("--json", json, "print one JSON object on stdout");
   AddConnection(fetch_cmd, connection, true);
 
   std::string reason;
@@ -119,6 +121,9 @@ int main(int argc, char** argv) {
   auto* health_cmd = app.add_subcommand("health", "check the server's gRPC health (exit 0: SERVING)");
   AddConnection(health_cmd, connection, true);
   health_cmd->add_option("--timeout", timeout_s, "seconds")->capture_default_str();
+  health_cmd->add_flag("--json", json, "print one JSON object on stdout");
+  // delete, plot (service_commands.h)
+  const auto service_commands = AddServiceCommands(app, connection, AddConnection);
 
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
@@ -132,8 +137,9 @@ int main(int argc, char** argv) {
     if (*status_cmd) code = StatusCommand(connection, job_id, json);
     if (*cancel_cmd) code = CancelCommand(connection, job_id, json);
     if (*list_cmd) code = ListCommand(connection, states, kinds, json);
-    if (*fetch_cmd) code = FetchCommand(connection, job_id, out);
-    if (*health_cmd) code = HealthCommand(connection, timeout_s);
+    if (*fetch_cmd) code = FetchCommand(connection, job_id, out, json);
+    if (*health_cmd) code = HealthCommand(connection, timeout_s, json);
+    RunServiceCommands(*service_commands, connection, code);
     if (*estop_cmd) code = EmergencyStopCommand(connection, job_id, reason, json);
     if (*export_cmd) code = ExportCommand(connection, job_id, export_as, export_out);
   } catch (...) {
