@@ -32,12 +32,13 @@ namespace fs = std::filesystem;
 // An emulator this test owns, for UDP rigs.
 class Emulator {
  public:
-  Emulator(const fs::path& dir, std::vector<std::string> args) : dir_(dir) {
+  Emulator(const fs::path& dir, std::vector<std::string> args, const std::string& rig_id = "bogie-rig-1")
+      : dir_(dir) {
     fs::create_directories(dir);
     const fs::path port_file = dir / "port";
     // Ideal actuators: the link and the safety logic are under test here.
     std::vector<std::string> all = {"--listen", "127.0.0.1:0", "--port-file", port_file.string(), "--rig-id",
-                                    "bogie-rig-1", "--log-level", "debug", "--actuator", "ideal"};
+                                    rig_id, "--log-level", "debug", "--actuator", "ideal"};
     all.insert(all.end(), args.begin(), args.end());
     pid_ = Spawn(RAILSTAB_EMULATOR_BIN, all, dir / "emulator.out", dir / "emulator.log");
     EXPECT_TRUE(WaitUntil([&] {
@@ -72,8 +73,11 @@ std::string RigsJson(int udp_port, const std::string& lockstep_extra = "") {
       "limits": {{"force_max": 1e6, "rate_max": 1e9}}}},
     {{"id": "bogie-rig-1", "kind": "UDP", "endpoint": "127.0.0.1:{}", "require_fifo": false,
       "limits": {{"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025}},
-      "watchdog": {{"meas_timeout_cycles": 50, "adapter_watchdog_cycles": 20}}}}]}})",
-                     lockstep_extra, udp_port);
+      "watchdog": {{"meas_timeout_cycles": 50, "adapter_watchdog_cycles": 20}}}},
+    {{"id": "bogie-rig-slack", "kind": "UDP", "endpoint": "127.0.0.1:{}", "require_fifo": false,
+      "limits": {{"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025}},
+      "watchdog": {{"meas_timeout_cycles": 50, "adapter_watchdog_cycles": 200}}}}]}})",
+                     lockstep_extra, udp_port, udp_port);
 }
 
 // The paper's Table 1 gains.
@@ -250,10 +254,14 @@ TEST_F(HilSessionTest, StoppedEmulatorFaultsAndItsStaleBurstIsNeverApplied) {
 TEST_F(HilSessionTest, LossyLinkCompletesAndCountersEqualTheEmulatorsInjections) {
   Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.005", "--delay-meas", "0.005",
                                              "--jitter", "0.002", "--loss", "0.01", "--dup", "0.001", "--reorder",
-                                             "0.001", "--seed", "7"});
+                                             "0.001", "--seed", "7"},
+                    "bogie-rig-slack");
   StartServer(emulator.port());
   std::string id, message;
-  ASSERT_EQ(Run(Session("bogie-rig-1", 8, R"(, "watchdog": {"meas_timeout_cycles": 50, "max_meas_age": 50})"),
+  // The emulator is not a real-time process: on this shared machine it can
+  // be descheduled for more than bogie-rig-1's 20-cycle adapter watchdog
+  // (seen once in six runs), which is not what this test is about.
+  ASSERT_EQ(Run(Session("bogie-rig-slack", 8, R"(, "watchdog": {"meas_timeout_cycles": 50, "max_meas_age": 50})"),
                 &id, &message),
             v1::SUCCEEDED)
       << message;

@@ -98,12 +98,24 @@ TEST(ServiceOptimisation, RoundTripStreamsOneFrontPerGeneration) {
   ASSERT_EQ(fetch.exit_code, 0) << fetch.err;
   std::string header;
   const auto pareto = CsvRows(ReadText(out / "pareto.csv"), &header);
-  EXPECT_EQ(header, "kp,ki,kd,y_s,phi_s");
+  EXPECT_EQ(header,
+            "kp,ki,kd,y_s,phi_s,kp_yaw,ki_yaw,kd_yaw,least_damping_ratio,least_damping_hz,"
+            "spectral_radius,max_stroke,max_coil_force");
   const v1::ParetoFront& last = *fronts.back();
   ASSERT_EQ(pareto.size(), static_cast<std::size_t>(last.points_size()));
   for (std::size_t i = 0; i < pareto.size(); ++i) {
     const auto& p = last.points(static_cast<int>(i));
-    EXPECT_EQ(pareto[i], (std::vector<double>{p.kp(), p.ki(), p.kd(), p.y_s(), p.phi_s()}));
+    ASSERT_EQ(pareto[i].size(), 13u);
+    // The first eight columns are the event's point; shared gains repeat.
+    EXPECT_EQ(std::vector<double>(pareto[i].begin(), pareto[i].begin() + 8),
+              (std::vector<double>{p.kp(), p.ki(), p.kd(), p.y_s(), p.phi_s(), p.kp(), p.ki(),
+                                   p.kd()}));
+    // The final front's damping from the exact check, in the event too.
+    ASSERT_TRUE(p.has_least_damping_ratio());
+    EXPECT_EQ(pareto[i][8], p.least_damping_ratio());
+    EXPECT_EQ(pareto[i][9], p.least_damping_hz());
+    EXPECT_GT(pareto[i][8], 0);
+    EXPECT_LT(pareto[i][10], 1);  // stable
   }
   const auto generations = CsvRows(ReadText(out / "generations.csv"), &header);
   EXPECT_EQ(header, "generation,evaluations,hypervolume,best_y_s,best_phi_s,elapsed_s");

@@ -299,7 +299,9 @@ class Client:
         return self.table(job_id, "timeseries.csv")
 
     def pareto(self, job_id: str, generation: Optional[int] = None):
-        """An optimisation's front as a DataFrame (kp, ki, kd, y_s, phi_s by increasing y_s).
+        """An optimisation's front as a DataFrame (kp, ki, kd, y_s, phi_s by increasing y_s;
+        the final front also has the yaw gains, the exact check's least damping ratio,
+        its frequency, the spectral radius and the actuator peaks: docs/api.md).
 
         ``generation=None``: the final front, ``pareto.csv`` of the finished job.
         An int: that generation's front from the job's events (0 = the initial

@@ -172,7 +172,8 @@ def test_pareto_of_a_tiny_optimisation(client):
     job = client.run(TINY_OPTIMISATION, progress=True)
     assert job.state == "SUCCEEDED" and job.summary_kind == "optimisation"
     front = client.pareto(job.id)
-    assert list(front.columns) == ["kp", "ki", "kd", "y_s", "phi_s"]
+    assert list(front.columns)[:5] == ["kp", "ki", "kd", "y_s", "phi_s"]
+    assert "least_damping_ratio" in front.columns
     assert len(front) == job.summary["pareto_points"] > 0
     assert front["y_s"].is_monotonic_increasing
     fronts = list(client.fronts(job.id))
