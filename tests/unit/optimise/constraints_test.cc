@@ -112,7 +112,9 @@ TEST_P(MarginScreenTest, CountsRootsOutsideTheRegionAsTheExactEigenvalues) {
   EXPECT_GT(outside, 5);
   // Inside a radius < 1 hardly any candidate gets: the integrators' and the
   // slowest passive modes stay near z = 1. The counts above still compare.
-  if (p.region.radius == 1) EXPECT_GT(inside, 5);
+  if (p.region.radius == 1) {
+    EXPECT_GT(inside, 5);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
