@@ -29,6 +29,20 @@ target_link_libraries(railstab_unit_tests PRIVATE
 target_compile_definitions(railstab_unit_tests PRIVATE
   RAILSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(railstab_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+# The concurrency suites alone, for the ThreadSanitizer run (scripts/tsan.sh):
+# they need only the runner layer, so that build skips the adapter, the kinds,
+# HIL and the other tests. Not in the default build: the same tests run in
+# railstab_unit_tests.
+add_executable(railstab_concurrency_tests EXCLUDE_FROM_ALL
+  unit/runner/event_feed_test.cc
+  unit/runner/job_store_test.cc
+  unit/runner/job_checkpoint_test.cc
+  unit/runner/job_runner_test.cc
+  unit/control/sampled_loop_test.cc)
+target_link_libraries(railstab_concurrency_tests PRIVATE
+  railstab_runner GTest::gtest GTest::gtest_main GTest::gmock)
+target_compile_definitions(railstab_concurrency_tests PRIVATE
+  RAILSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The layers (README.md, Layout). `layering`: no file includes a layer it must
 # not. `link_<target>`: each layer's whole archive links with only its declared
