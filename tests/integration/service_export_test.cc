@@ -2,8 +2,6 @@
 // optimisation's selected design, exported with `railstab export --as
 // vehicle_simulation`, runs as it stands on the nonlinear vehicle with the
 // design's gains; a job with nothing to export is refused with exit 2.
-#include <regex>
-
 #include <gtest/gtest.h>
 
 #include "adapter/spec_json.h"
@@ -12,12 +10,6 @@
 
 namespace railstab::testing {
 namespace {
-
-std::string JobId(const std::string& err) {
-  std::smatch match;
-  const std::regex pattern("job ([0-9a-z]+) submitted");
-  return std::regex_search(err, match, pattern) ? match[1].str() : "";
-}
 
 TEST(ServiceExport, SelectedDesignRunsOnTheVehicleAsExported) {
   ServerProcess server(MakeTempDir("export"), {"--workers", "1"});
@@ -34,7 +26,7 @@ TEST(ServiceExport, SelectedDesignRunsOnTheVehicleAsExported) {
   EXPECT_GE(summary.selected().least_damping_ratio(), 0.03);
   EXPECT_EQ(summary.validation().seeds(), 2u);
   EXPECT_FALSE(ReadText(dir / "opt" / "validation.csv").empty());
-  const std::string id = JobId(opt.err);
+  const std::string id = JobIdFromRunLog(opt.err);
   ASSERT_FALSE(id.empty()) << opt.err;
 
   const CliResult exported = RunCli({"export", id, "--as", "vehicle_simulation", "--out",
@@ -57,7 +49,7 @@ TEST(ServiceExport, SelectedDesignRunsOnTheVehicleAsExported) {
   EXPECT_EQ(vehicle.exit_code, 0) << vehicle.err;
 
   // Nothing to export: the vehicle job itself.
-  const std::string vehicle_id = JobId(vehicle.err);
+  const std::string vehicle_id = JobIdFromRunLog(vehicle.err);
   const CliResult refused = RunCli({"export", vehicle_id, "--as", "vehicle_simulation", "--server",
                                     server.address()});
   EXPECT_EQ(refused.exit_code, 2) << refused.err;

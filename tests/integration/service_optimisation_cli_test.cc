@@ -68,12 +68,6 @@ double Figure(const std::string& text, const std::string& label) {
   return std::stod(match[1]);
 }
 
-std::string JobIdFromRunLog(const std::string& err) {
-  std::smatch match;
-  const std::regex pattern("job ([0-9a-z]+) submitted");
-  return std::regex_search(err, match, pattern) ? match[1].str() : "";
-}
-
 TEST(ServiceOptimisationCli, RunPrintsTheSummaryKeyFiguresAndALinePerGeneration) {
   ServerProcess server(MakeTempDir("opt-cli"), {"--workers", "1"});
   const auto dir = MakeTempDir("opt-cli-run");

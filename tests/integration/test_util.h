@@ -3,6 +3,8 @@
 
 #include <chrono>
 #include <functional>
+#include <regex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -30,6 +32,13 @@ inline void ExpectCompleteHistory(const std::vector<v1::JobEvent>& events, std::
   }
   ASSERT_TRUE(events.back().has_state_change());
   EXPECT_EQ(events.back().state_change().state(), final_state);
+}
+
+// The job id that `railstab run` logs on stderr ("job ID submitted"), or "".
+inline std::string JobIdFromRunLog(const std::string& err) {
+  std::smatch match;
+  const std::regex pattern("job ([0-9a-z]+) submitted");
+  return std::regex_search(err, match, pattern) ? match[1].str() : "";
 }
 
 inline bool WaitUntil(const std::function<bool()>& condition, std::chrono::milliseconds timeout) {
