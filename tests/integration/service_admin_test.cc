@@ -44,6 +44,20 @@ std::vector<std::string> ListIds(client::Connection& connection) {
   return ids;
 }
 
+// A long simulation, submitted and watched until it is RUNNING (an empty
+// job when it never gets there within a minute).
+v1::Job SubmitLongAndWaitRunning(client::Connection& connection) {
+  const v1::Job job =
+      SubmitJson(connection, SimulationSpec(1999, R"("track": {"harmonics": 200})"));
+  const bool running = WatchUntil(
+      connection, job.id(),
+      [](const v1::JobEvent& e) {
+        return e.has_state_change() && e.state_change().state() == v1::RUNNING;
+      },
+      std::chrono::seconds(60));
+  return running ? job : v1::Job{};
+}
+
 TEST(ServiceDelete, FinishedJobLeavesTheStoreWithItsFiles) {
   const auto dir = MakeTempDir("delete");
   ServerProcess server(dir / "data");
@@ -70,14 +84,8 @@ TEST(ServiceDelete, FinishedJobLeavesTheStoreWithItsFiles) {
 TEST(ServiceDelete, RunningJobIsRefusedNamingItsState) {
   ServerProcess server(MakeTempDir("delete-running"), {"--workers", "1"});
   auto connection = server.Connect();
-  const v1::Job running =
-      SubmitJson(connection, SimulationSpec(1999, R"("track": {"harmonics": 200})"));
-  ASSERT_TRUE(WatchUntil(
-      connection, running.id(),
-      [](const v1::JobEvent& e) {
-        return e.has_state_change() && e.state_change().state() == v1::RUNNING;
-      },
-      std::chrono::seconds(60)));
+  const v1::Job running = SubmitLongAndWaitRunning(connection);
+  ASSERT_FALSE(running.id().empty());
   const v1::Job queued = SubmitJson(connection, SimulationSpec(0.5));
 
   for (const auto& [id, state] : {std::pair{running.id(), "RUNNING"}, {queued.id(), "QUEUED"}}) {
@@ -126,14 +134,8 @@ TEST(ServiceRetention, PeriodicPassKeepsARunningJob) {
                        {"--workers", "1", "--max-jobs", "1", "--prune-interval", "1"});
   auto connection = server.Connect();
   const std::string first = RunToEnd(connection).id();
-  const v1::Job running =
-      SubmitJson(connection, SimulationSpec(1999, R"("track": {"harmonics": 200})"));
-  ASSERT_TRUE(WatchUntil(
-      connection, running.id(),
-      [](const v1::JobEvent& e) {
-        return e.has_state_change() && e.state_change().state() == v1::RUNNING;
-      },
-      std::chrono::seconds(60)));
+  const v1::Job running = SubmitLongAndWaitRunning(connection);
+  ASSERT_FALSE(running.id().empty());
   // Two jobs, one allowed: the finished one goes, the running one stays.
   ASSERT_TRUE(WaitUntil([&] { return ListIds(connection).size() == 1; }, std::chrono::seconds(60)));
   EXPECT_EQ(ListIds(connection), std::vector<std::string>{running.id()});
