@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -63,11 +65,16 @@ class Emulator {
   int port_ = 0;
 };
 
+// "emu" and "bogie-rig-slack" have 50-cycle MEAS timeouts and 100 ms
+// adapter watchdogs: neither the test's emulator nor the server is a
+// real-time process on a shared machine, and the tests that use them are not
+// about the watchdogs (T5 and T6 use "bogie-rig-1", whose adapter watchdog is 20 cycles).
 std::string RigsJson(int udp_port, const std::string& lockstep_extra = "") {
   return fmt::format(R"({{"rigs": [
     {{"id": "emu", "kind": "EMULATOR", "emulator_args": ["--channels", "2", "--actuator", "ideal", "--delay-cmd", "0.001",
       "--delay-meas", "0.001", "--jitter", "0"],
-      "limits": {{"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025}}}},
+      "limits": {{"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025}},
+      "watchdog": {{"meas_timeout_cycles": 50, "adapter_watchdog_cycles": 100}}}},
     {{"id": "lockstep", "kind": "EMULATOR", "emulator_args": ["--channels", "2", "--lockstep", "--actuator", "ideal",
       "--noise-N", "0", "--coil-limit", "1e6", "--delay-cmd", "0.015", "--delay-meas", "0.015"{}],
       "limits": {{"force_max": 1e6, "rate_max": 1e9}}}},
@@ -382,28 +389,66 @@ TEST_F(HilSessionTest, NotReadyAdapterFailsTheSessionWithoutStart) {
 // ratio rule is relaxed: with other tests beside it a shared machine
 // overruns more than 1 % of a second now and then, and that rule is not
 // under test here.
+//
+// A shared 2-core machine also overruns on its own now and then, several
+// cycles in a row. An attempt whose overrun or lag fault names a cycle
+// outside the stall's window [500, 510] measured the machine, not the
+// stall: it is void and run again, at most kAttempts times. An attempt that
+// faults inside the window, or ends any other way, is judged.
+constexpr int kAttempts = 4;
+constexpr std::uint64_t kStallCycle = 500;  // stall_at 0.5 s at 1 kHz
+
+// The cycle an overrun or lag fault names ("... in cycle N"), if any.
+std::optional<std::uint64_t> FaultCycle(const std::string& message) {
+  if (message.rfind("overrun:", 0) != 0 && message.rfind("lag:", 0) != 0) return std::nullopt;
+  const auto at = message.find("in cycle ");
+  if (at == std::string::npos) return std::nullopt;
+  return std::stoull(message.substr(at + 9));
+}
+
+bool OutsideStallWindow(const std::string& message) {
+  const auto k = FaultCycle(message);
+  return k && (*k < kStallCycle || *k > kStallCycle + 10);
+}
+
 TEST_F(HilSessionTest, InjectedStallGivesThreeConsecutiveOverruns) {
   StartServer();
   const std::string stall = R"(, "fault_injection": {"stall_at": 0.5, "stall": 0.0035})";
+  const auto rules = [](int limit) {
+    return fmt::format(R"("overruns": {{"max_lag_periods": 10, "max_consecutive": {}, "max_ratio": 0.5}})", limit);
+  };
+  // Runs the stalled session until an attempt is not void.
+  const auto run = [&](int limit, std::string* id, std::string* message) {
+    v1::JobState state = v1::JOB_STATE_UNSPECIFIED;
+    for (int attempt = 1; attempt <= kAttempts; ++attempt) {
+      state = Run(Session("emu", 2, stall, rules(limit)), id, message);
+      if (state != v1::FAILED || !OutsideStallWindow(*message)) return state;
+      std::cerr << "attempt " << attempt << " void, the machine overran by itself: " << *message << "\n";
+    }
+    ADD_FAILURE() << kAttempts << " attempts all void: this machine overruns by itself too often for T12";
+    return state;
+  };
   {
     std::string id, message;
-    ASSERT_EQ(Run(Session("emu", 2, stall, R"("overruns": {"max_lag_periods": 10, "max_consecutive": 3, "max_ratio": 0.5})"), &id,
-                  &message),
-              v1::FAILED);
+    ASSERT_EQ(run(3, &id, &message), v1::FAILED) << message;
     EXPECT_NE(message.find("3 consecutive overruns (limit 3)"), std::string::npos) << message;
+    // The fault is the stall's: its third overrun, two cycles after it.
+    const auto k = FaultCycle(message);
+    ASSERT_TRUE(k.has_value()) << message;
+    EXPECT_GE(*k, kStallCycle + 2) << message;
   }
   {
     std::string id, message;
-    ASSERT_EQ(Run(Session("emu", 2, stall, R"("overruns": {"max_lag_periods": 10, "max_consecutive": 5, "max_ratio": 0.5})"), &id,
-                  &message),
-              v1::SUCCEEDED)
-        << message;
+    ASSERT_EQ(run(5, &id, &message), v1::SUCCEEDED) << message;
     const auto s = ReadJson(JobDir(id) / "summary.json");
     EXPECT_GE(Number(s, "max_consecutive_overruns"), 3);
     EXPECT_DOUBLE_EQ(Number(s, "model_time_s"), Number(s, "cycles") * 0.001);
-    // Cycles never skipped: every k from 0 to the last.
+    // Cycles never skipped: every k from 0 to the last; and the stall's
+    // cycle starts a run of at least three overruns.
     const auto records = Records(id);
     for (std::size_t i = 0; i < records.size(); ++i) ASSERT_EQ(records[i].k, i);
+    ASSERT_GT(records.size(), kStallCycle + 3);
+    EXPECT_GE(records[kStallCycle + 2].consecutive_overruns, 3u);
   }
 }
 
