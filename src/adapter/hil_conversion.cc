@@ -68,12 +68,7 @@ HilSessionJobConfig ValidatedHilSession(std::string_view prefix, const v1::HilSe
   const double P = c.model_step * c.exchange_steps;
 
   if (s.has_controller()) {
-    if (s.controller().location() == v1::ADAPTER) {
-      throw InvalidArgument(fmt::format(
-          "{} ADAPTER is not supported yet: the simulator runs the PID (SIMULATOR) and the adapter the "
-          "inner loop (docs/hil.md, \"What is not built\")",
-          Field(prefix, "controller.location")));
-    }
+    if (s.controller().location() == v1::ADAPTER) c.controller_location = hil::ControllerLocation::kAdapter;
     if (s.controller().has_sample_time() && std::abs(s.controller().sample_time() - P) > 1e-12) {
       throw InvalidArgument(fmt::format("{} must equal the exchange period ({} s) or be left out, got {} s",
                                         Field(prefix, "controller.sample_time"), P, s.controller().sample_time()));
@@ -243,6 +238,10 @@ const v1::HilRig* ApplyRig(std::string_view prefix, const v1::HilRigs& rigs, con
   if (config.rig.empty()) {
     if (c.has_hardware()) {
       throw InvalidArgument(fmt::format("{} is required with a HARDWARE channel", Field(prefix, "rig")));
+    }
+    if (c.pid_in_adapter()) {
+      throw InvalidArgument(fmt::format("{} is required with controller.location ADAPTER (the adapter runs the PID)",
+                                        Field(prefix, "rig")));
     }
     return nullptr;
   }

@@ -66,7 +66,19 @@ void MasterLink::Send(const CmdFrame& frame) {
   Flush();
 }
 
+// A STOP sent from the real-time loop is resent here until it is ACKed.
+void MasterLink::RequestStop(StopMode mode, StopReason reason) {
+  if (master_->phase() != MasterPhase::kRunning) return;
+  master_->SendStop(mode, reason, Now(), out_);
+  stop_requested_ = true;
+  Flush();
+}
+
 bool MasterLink::PollNewest(MeasFrame* frame) {
+  if (stop_requested_) {
+    master_->Tick(Now(), out_);
+    Flush();
+  }
   Drain();
   return master_->TakeMeas(&frame->meas, &frame->cycle);
 }
@@ -74,6 +86,10 @@ bool MasterLink::PollNewest(MeasFrame* frame) {
 bool MasterLink::WaitNewest(MeasFrame* frame, std::int64_t timeout_ns) {
   const std::int64_t start = Now();
   while (true) {
+    if (stop_requested_) {
+      master_->Tick(Now(), out_);
+      Flush();
+    }
     Drain();
     if (master_->TakeMeas(&frame->meas, &frame->cycle)) return true;
     if (master_->phase() == MasterPhase::kFailed || Now() - start > timeout_ns) return false;
@@ -93,8 +109,9 @@ void MasterLink::SafeState(std::uint64_t cycle) {
 }
 
 bool MasterLink::Close(StopMode mode, StopReason reason, std::string* error) {
-  if (master_->phase() == MasterPhase::kRunning) {
-    master_->SendStop(mode, reason, Now(), out_);
+  const bool running = master_->phase() == MasterPhase::kRunning;
+  if (running || (stop_requested_ && master_->phase() != MasterPhase::kFailed)) {
+    if (running) master_->SendStop(mode, reason, Now(), out_);
     Flush();
     // STOPPED (or SAFE), and the STATS that follows it.
     if (!Pump([&] { return master_->phase() == MasterPhase::kStopped && master_->has_stats(); },

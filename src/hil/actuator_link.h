@@ -61,8 +61,13 @@ class ActuatorLink {
   // Real-time, once per cycle of the fault sequence: a zero CMD with SAFE
   // set for `cycle`, then STOP(IMMEDIATE, FAULT) as a new datagram.
   virtual void SafeState(std::uint64_t cycle) = 0;
-  // STOP(mode, reason), then the adapter's STOPPED (or SAFE) and STATS,
-  // then BYE. False with *error if the adapter did not answer.
+  // Real-time: STOP(mode, reason) as a control PDU while the CMDs go on (the
+  // adapter's own ramp with the PID in the adapter); PollNewest resends it
+  // until it is ACKed, and Close then waits for its STOPPED.
+  virtual void RequestStop(StopMode mode, StopReason reason) = 0;
+  // STOP(mode, reason) unless RequestStop sent one, then the adapter's
+  // STOPPED (or SAFE) and STATS, then BYE. False with *error if the adapter
+  // did not answer.
   virtual bool Close(StopMode mode, StopReason reason, std::string* error) = 0;
   virtual LinkCounters Counters() const = 0;
   // The adapter's description, status and STATS as last received.
@@ -80,6 +85,7 @@ class MasterLink : public ActuatorLink {
   bool WaitNewest(MeasFrame* frame, std::int64_t timeout_ns) override;
   void SendZero(std::uint64_t cycle) override;
   void SafeState(std::uint64_t cycle) override;
+  void RequestStop(StopMode mode, StopReason reason) override;
   bool Close(StopMode mode, StopReason reason, std::string* error) override;
   LinkCounters Counters() const override;
   const Master& master() const override { return *master_; }
@@ -104,6 +110,7 @@ class MasterLink : public ActuatorLink {
 
   std::optional<Master> master_;
   Outbox out_;
+  bool stop_requested_ = false;
 };
 
 class UdpActuatorLink : public MasterLink {

@@ -210,7 +210,7 @@ TimeSeries SessionSeries(const hil::SessionConfig& c, const std::vector<hil::Cyc
       add("z_" + n, [p](const hil::CycleRecord& r) { return r.position[p].z; });
     }
   }
-  if (c.has_hardware()) {
+  if (c.uses_link()) {
     add("meas_age", [](const hil::CycleRecord& r) { return static_cast<double>(r.meas_age); });
     add("rtt_us", [](const hil::CycleRecord& r) { return r.rtt_ns * 1e-3; });
   }
@@ -486,9 +486,27 @@ class HilSessionJob final : public JobKind {
         f["adapter_injected_reorders"] = StructNumber(static_cast<double>(r.adapter_stats.injected_reorders));
       }
     }
+    // The delay of each position that applies F_c itself: nominal, and
+    // effective from the frame to the force. With the PID in the adapter the
+    // effective one adds the age of the MEAS that brought F_c (mean over the
+    // full-excitation cycles); otherwise the two are equal.
+    f["controller_location"].set_string_value(c.pid_in_adapter() ? "ADAPTER" : "SIMULATOR");
+    double age_sum = 0;
+    std::size_t age_n = 0;
+    for (const hil::CycleRecord& rec : r.records) {
+      if (rec.k >= r.full_cycles || rec.meas_age < 0) continue;
+      age_sum += static_cast<double>(rec.meas_age);
+      ++age_n;
+    }
+    const double mean_age = age_n ? age_sum / static_cast<double>(age_n) : 0.0;
+    if (c.pid_in_adapter()) f["meas_age_cycles_mean"] = StructNumber(mean_age);
     for (int p = 0; p < hil::kPositions; ++p) {
-      if (c.channels[p].mode == hil::ChannelMode::kIdealDelayed || c.channels[p].mode == hil::ChannelMode::kEmulated)
-        f[fmt::format("delay_{}_s", hil::PositionName(p))] = StructNumber(c.DelayCycles(p) * c.period());
+      if (c.channels[p].mode != hil::ChannelMode::kIdealDelayed && c.channels[p].mode != hil::ChannelMode::kEmulated)
+        continue;
+      const double nominal = c.DelayCycles(p) * c.period();
+      f[fmt::format("delay_{}_s", hil::PositionName(p))] = StructNumber(nominal);
+      f[fmt::format("delay_effective_{}_s", hil::PositionName(p))] =
+          StructNumber(nominal + (c.pid_in_adapter() ? mean_age * c.period() : 0.0));
     }
     context.SetSummary(summary);
   }

@@ -67,8 +67,9 @@ class Emulator {
 
 // "emu" and "bogie-rig-slack" have 50-cycle MEAS timeouts and 100 ms
 // adapter watchdogs: neither the test's emulator nor the server is a
-// real-time process on a shared machine, and the tests that use them are not
-// about the watchdogs (T5 and T6 use "bogie-rig-1", whose adapter watchdog is 20 cycles).
+// real-time process on a shared machine, and a 20-cycle adapter watchdog
+// (bogie-rig-1's) fires now and then under load. T5, T6 and T13 test the
+// simulator's MEAS timeout and the emulator going SAFE, not how soon.
 std::string RigsJson(int udp_port, const std::string& lockstep_extra = "") {
   return fmt::format(R"({{"rigs": [
     {{"id": "emu", "kind": "EMULATOR", "emulator_args": ["--channels", "2", "--actuator", "ideal", "--delay-cmd", "0.001",
@@ -189,14 +190,98 @@ TEST_F(HilSessionTest, LockstepSessionEqualsTheOfflineRunWithTheSameDelay) {
   }
 }
 
+// The PID in the adapter (controller.location ADAPTER, the paper's lower
+// computer), LOCKSTEP: the emulator's PID runs on each CMD's frame with the
+// gains in SI units, and the loop is again the offline run with the 30 ms
+// delay. B1_FRONT goes through the emulator's ideal actuator; B1_REAR is
+// IDEAL_DELAYED 0 s and applies the F_c that the MEAS brought, so its
+// effective delay is the link's 30 cycles.
+TEST_F(HilSessionTest, AdapterPidInLockstepEqualsTheOfflineRunWithTheSameDelay) {
+  StartServer();
+  const std::string session = R"({"name": "adapter PID", "hil_session": {"rig": "lockstep",
+      "plant": "LINEAR_BOGIE", "pace": "LOCKSTEP", "bogie": {"preset": "paper"}, "speed": 100, "duration": 4,
+      "ramp_in": 0, "ramp_out": 0, "track": {"seed": 3},
+      "controller": {"location": "ADAPTER", "lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}},
+      "channels": [{"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
+                   {"position": "B1_REAR", "mode": "IDEAL_DELAYED", "delay": 0}]}})";
+  const std::string offline = R"({"name": "offline", "linear_simulation": {"bogie": {"preset": "paper"},
+      "speed": 100, "duration": 4, "sample_time": 0.001, "track": {"seed": 3},
+      "controller": {"lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}, "delay": 0.03}}})";
+  std::string hil_id, offline_id, message;
+  ASSERT_EQ(Run(session, &hil_id, &message), v1::SUCCEEDED) << message;
+  ASSERT_EQ(Run(offline, &offline_id, &message), v1::SUCCEEDED) << message;
+  const auto a = ReadJson(JobDir(hil_id) / "summary.json");
+  const auto b = ReadJson(JobDir(offline_id) / "summary.json");
+  EXPECT_GT(Number(b, "y_s"), 1e-4);
+  EXPECT_NEAR(Number(a, "y_s"), Number(b, "y_s"), 1e-9 * Number(b, "y_s"));
+  EXPECT_NEAR(Number(a, "phi_s"), Number(b, "phi_s"), 1e-9 * Number(b, "phi_s"));
+  EXPECT_EQ(Text(a, "controller_location"), "ADAPTER");
+  EXPECT_EQ(Number(a, "delay_B1_REAR_s"), 0);
+  EXPECT_NEAR(Number(a, "delay_effective_B1_REAR_s"), 0.030, 1e-12);
+  // Both positions carry the adapter's F_c; the hardware one measured F_t
+  // equal to it (ideal actuator), the delayed one applies it at once.
+  const auto records = Records(hil_id);
+  ASSERT_EQ(records.size(), 4001u);
+  double peak = 0;
+  for (std::size_t k = 31; k < records.size(); ++k) {
+    const auto& r = records[k];
+    ASSERT_DOUBLE_EQ(r.position[1].f_applied, r.position[1].f_c) << k;
+    ASSERT_NEAR(r.position[0].f_t, r.position[0].f_c, 1e-9 * (1 + std::abs(r.position[0].f_c))) << k;
+    peak = std::max(peak, std::abs(r.position[1].f_c));
+  }
+  EXPECT_GT(peak, 10.0);  // the adapter's PID did act
+}
+
+// The paper's topology on the linear plant in real time: the PID in the
+// adapter, one HARDWARE channel and one IDEAL_DELAYED at 30 ms. The
+// session ends by STOP(RAMP): the adapter ramps its own outputs out while
+// the CMDs go on, and the effective delay adds the link's age.
+TEST_F(HilSessionTest, AdapterPidSessionRampsOutThroughTheAdapter) {
+  StartServer();
+  const std::string session = std::string(R"({"name": "adapter PID rt", "hil_session": {"rig": "emu",
+      "plant": "LINEAR_BOGIE", "bogie": {"preset": "paper"}, "speed": 100, "duration": 2, "ramp_in": 0.2,
+      "ramp_out": 0.3, "dry_run": 0.2, "track": {"seed": 1},
+      "controller": {"location": "ADAPTER", "lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}}, )") +
+                              kTolerantOverruns + R"(,
+      "channels": [{"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
+                   {"position": "B1_REAR", "mode": "IDEAL_DELAYED", "delay": 0.030}]}})";
+  std::string id, message;
+  ASSERT_EQ(Run(session, &id, &message), v1::SUCCEEDED) << message;
+  const auto s = ReadJson(JobDir(id) / "summary.json");
+  EXPECT_EQ(Text(s, "stop_kind"), "END");
+  EXPECT_EQ(Text(s, "controller_location"), "ADAPTER");
+  EXPECT_GT(Number(s, "actuator_force_rms"), 1.0);
+  // 30 ms plus at least the one cycle a loopback MEAS with 1 ms delays
+  // each way is old; under 20 cycles more on a loaded machine.
+  EXPECT_GT(Number(s, "delay_effective_B1_REAR_s"), 0.031 - 1e-9);
+  EXPECT_LT(Number(s, "delay_effective_B1_REAR_s"), 0.050);
+  const auto records = Records(id);
+  double peak = 0;
+  std::size_t ramp = 0;
+  for (const auto& r : records) {
+    peak = std::max(peak, std::abs(r.position[0].f_c));
+    if (r.state == static_cast<std::uint8_t>(hil::CycleState::kRampOut)) ++ramp;
+  }
+  ASSERT_GT(ramp, 0u);
+  ASSERT_GT(peak, 10.0);
+  // The adapter ramped its output to (nearly) zero before the loop ended:
+  // the last F_c it reported is within 5 % of the peak.
+  EXPECT_LT(std::abs(records.back().position[0].f_c), 0.05 * peak);
+  EXPECT_LT(std::abs(records.back().position[1].f_c), 0.05 * peak);
+  // The delayed position applies the adapter's F_c 30 cycles after it came.
+  for (std::size_t k = 30; k < records.size(); k += 53)
+    EXPECT_DOUBLE_EQ(records[k].position[1].f_applied, records[k - 30].position[1].f_c) << k;
+}
+
 // T5: the emulator killed mid-run. The session faults adapter_timeout after
 // meas_timeout_cycles (50 here, the rig's) without a MEAS, sends its zero
 // CMD in that cycle, and keeps every record.
 TEST_F(HilSessionTest, KilledEmulatorFaultsWithAdapterTimeoutAndKeepsTheRecords) {
-  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"});
+  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"},
+                    "bogie-rig-slack");
   StartServer(emulator.port());
   auto connection = server_->Connect();
-  const std::string id = SubmitJson(connection, Session("bogie-rig-1", 30, "")).id();
+  const std::string id = SubmitJson(connection, Session("bogie-rig-slack", 30, "")).id();
   ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) {
     return e.has_hil_timing() && e.hil_timing().t() >= 1.0;
   }, 60s)) << "the session did not run for 1 s: " << client::GetJob(connection, id).message();
@@ -232,10 +317,11 @@ TEST_F(HilSessionTest, KilledEmulatorFaultsWithAdapterTimeoutAndKeepsTheRecords)
 // T6: the emulator stopped for 0.5 s: the watchdog faults; the stale burst
 // that arrives after SIGCONT is never applied (the session is SAFE).
 TEST_F(HilSessionTest, StoppedEmulatorFaultsAndItsStaleBurstIsNeverApplied) {
-  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"});
+  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"},
+                    "bogie-rig-slack");
   StartServer(emulator.port());
   auto connection = server_->Connect();
-  const std::string id = SubmitJson(connection, Session("bogie-rig-1", 30, "")).id();
+  const std::string id = SubmitJson(connection, Session("bogie-rig-slack", 30, "")).id();
   ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) {
     return e.has_hil_timing() && e.hil_timing().t() >= 1.0;
   }, 60s));
@@ -456,12 +542,13 @@ TEST_F(HilSessionTest, InjectedStallGivesThreeConsecutiveOverruns) {
 // INTERRUPTED, cycles.bin is readable to its last flush, and the emulator
 // went to SAFE on its own watchdog.
 TEST_F(HilSessionTest, KilledServerLeavesTheJobInterruptedAndTheEmulatorSafe) {
-  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"});
+  Emulator emulator(MakeTempDir("hil-emu"), {"--channels", "2", "--delay-cmd", "0.001", "--delay-meas", "0.001"},
+                    "bogie-rig-slack");
   StartServer(emulator.port());
   std::string id;
   {
     auto connection = server_->Connect();
-    id = SubmitJson(connection, Session("bogie-rig-1", 60, "")).id();
+    id = SubmitJson(connection, Session("bogie-rig-slack", 60, "")).id();
     ASSERT_TRUE(WatchUntil(connection, id, [](const v1::JobEvent& e) {
       return e.has_hil_timing() && e.hil_timing().t() >= 1.0;
     }, 60s));
@@ -513,6 +600,16 @@ TEST_F(HilSessionTest, BadSessionSpecsAreRefusedNamingTheField) {
       {"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
       {"position": "B1_REAR", "mode": "HARDWARE", "adapter_channel": 0}]}})";
   EXPECT_NE(refused(channel_twice).find("adapter_channel 0 is mapped twice"), std::string::npos);
+  // The adapter's PID has no derivative filter, and needs a rig.
+  const std::string filtered = R"({"hil_session": {"rig": "emu", "controller": {"location": "ADAPTER",
+      "lateral": {"kp": 1}, "derivative_filter_time": 0.005},
+      "channels": [{"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0}]}})";
+  EXPECT_NE(refused(filtered).find("hil_session.controller.derivative_filter_time must be 0 with "
+                                   "controller.location ADAPTER"),
+            std::string::npos);
+  const std::string no_rig = R"({"hil_session": {"controller": {"location": "ADAPTER", "lateral": {"kp": 1}},
+      "channels": [{"position": "B1_FRONT", "mode": "IDEAL_DELAYED", "delay": 0.03}]}})";
+  EXPECT_NE(refused(no_rig).find("hil_session.rig is required with controller.location ADAPTER"), std::string::npos);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <random>
 #include <thread>
@@ -72,6 +73,16 @@ std::uint16_t RequiredCaps(const SessionConfig& c) {
 
 double DryRun(const SessionConfig& c, SessionPlantModel& plant);
 
+// The positions in CONFIG order: the HARDWARE ones; with the PID in the
+// adapter all four, so that its MEAS returns F_c for each (the others with
+// adapter channel 0xFF). Returns the count.
+int ConfigOrder(const SessionConfig& c, std::array<int, kMaxChannels>& position_of) {
+  int n = 0;
+  for (int p = 0; p < kPositions; ++p)
+    if (c.pid_in_adapter() || c.channels[p].mode == ChannelMode::kHardware) position_of[n++] = p;
+  return n;
+}
+
 // The real-time part: everything here after Start() is allocation-free.
 class RtLoop {
  public:
@@ -83,7 +94,8 @@ class RtLoop {
     ramp_cycles_ = c.RampOutCycles();
     ramp_in_cycles_ = c.ramp_in / P_;
     const double lever = LeverArm(c);
-    if (c.controller) {
+    adapter_pid_ = c.pid_in_adapter();
+    if (c.controller && !adapter_pid_) {
       for (int j = 0; j < plant.bogies(); ++j) {
         paths_[j].emplace(*c.controller, P_, lever);
         path_state_[j].emplace(paths_[j]->Start());
@@ -96,14 +108,11 @@ class RtLoop {
     }
     history_len_ = static_cast<std::size_t>(max_delay) + 2;
     fc_history_.assign(history_len_, {});
-    int n = 0;
+    const int n = ConfigOrder(c, position_of_cfg_);
+    for (int i = 0; i < n; ++i) cfg_index_[position_of_cfg_[i]] = i;
     for (int p = 0; p < kPositions; ++p) {
       const SessionChannel& ch = c.channels[p];
-      if (ch.mode == ChannelMode::kHardware) {
-        cfg_index_[p] = n;
-        position_of_cfg_[n] = p;
-        ++n;
-      }
+      hardware_[p] = ch.mode == ChannelMode::kHardware;
       if (ch.mode == ChannelMode::kEmulated) {
         EmulatedActuatorSetup s = ch.emulated;
         s.force_limit_N = 0;  // the simulator has clamped already
@@ -205,6 +214,16 @@ class RtLoop {
     ramp_from_ = k;
     full_cycles_ = k;
     phase_.store(static_cast<int>(Phase::kRampOut));
+    // The adapter's PID output is the adapter's to ramp: STOP(RAMP) now,
+    // over CONFIG's ramp_out_s, while the CMDs (and the plant) go on.
+    if (adapter_pid_ && io_.link && ramp_cycles_ > 0)
+      io_.link->RequestStop(StopMode::kRamp, kind == StopKind::kCancel ? StopReason::kCancel : StopReason::kEnd);
+  }
+
+  // With the PID in the adapter, after STOP(RAMP): the adapter has ramped
+  // its outputs to zero and stopped, so no more MEAS will come.
+  bool AdapterStopped() const {
+    return adapter_pid_ && ramping_ && io_.link && io_.link->master().phase() == MasterPhase::kStopped;
   }
 
   double DemandFactor(std::uint64_t k) const {
@@ -222,6 +241,17 @@ class RtLoop {
   // F_c for cycle k from the plant's outputs at t_k: the PID of each bogie,
   // the ramp factor, then the clamps.
   void Compute(std::uint64_t k, const PlantMeasure& m) {
+    if (adapter_pid_) {
+      // The CMD carries the frame; the adapter's PID computes F_c from it
+      // (the demands are NaN), and ramps only on STOP(RAMP).
+      pending_.cycle = k;
+      pending_.cmd.n_ch = static_cast<std::uint8_t>(n_cfg_);
+      pending_.cmd.flags = safe_ ? 0 : kCmdForcesEnabled;
+      if (ramping_) pending_.cmd.flags |= kCmdRamping;
+      for (int i = 0; i < 4; ++i) pending_.cmd.frame[i] = m.frame[i];
+      for (int i = 0; i < n_cfg_; ++i) pending_.cmd.demand[i] = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
     std::array<double, 4>& fc = fc_history_[k % history_len_];
     fc = {};
     for (int j = 0; j < 2; ++j) {
@@ -267,7 +297,8 @@ class RtLoop {
     if (!io_.link) return;
     MeasFrame frame;
     bool fresh;
-    if (c_.pace == Pace::kLockstep && !safe_) {
+    const bool stopped = AdapterStopped();
+    if (c_.pace == Pace::kLockstep && !safe_ && !stopped) {
       fresh = io_.link->WaitNewest(&frame, static_cast<std::int64_t>(c_.lockstep_timeout * 1e9));
       r.rx_flags |= kRxLockstep;
     } else {
@@ -297,6 +328,8 @@ class RtLoop {
       for (int i = 0; i < n_cfg_ && i < m.n_ch; ++i) {
         const int p = position_of_cfg_[i];
         const MeasChannel& ch = m.channels[i];
+        if (adapter_pid_) TakeAdapterForce(k, p, ch.f_c);
+        if (!hardware_[p]) continue;
         prev_ft_[p] = held_ft_[p];
         held_ft_[p] = ch.f_t;
         extrapolated_[p] = false;
@@ -323,7 +356,7 @@ class RtLoop {
       ++missed_;
       if (c_.on_missing == OnMissing::kExtrapolate1) {
         for (int p = 0; p < kPositions; ++p) {
-          if (cfg_index_[p] < 0 || extrapolated_[p]) continue;
+          if (!hardware_[p] || extrapolated_[p]) continue;
           const double next = 2 * held_ft_[p] - prev_ft_[p];
           prev_ft_[p] = held_ft_[p];
           held_ft_[p] = next;
@@ -331,7 +364,7 @@ class RtLoop {
         }
       }
       const bool timed_out = c_.pace == Pace::kLockstep ? true : missed_ >= static_cast<std::uint64_t>(timeout_);
-      if (timed_out && !safe_) {
+      if (timed_out && !safe_ && !stopped) {
         if (have_meas_) {
           Fault(k, StopKind::kFault, "adapter_timeout: no MEAS for %llu cycles (%.1f ms) after cycle %llu",
                 static_cast<unsigned long long>(k - last_meas_k_), (k - last_meas_k_) * P_ * 1e3,
@@ -344,6 +377,35 @@ class RtLoop {
     }
     r.meas_cycle = meas_cycle_;
     r.meas_age = have_meas_ ? static_cast<std::int64_t>(k - meas_cycle_) : -1;
+    // The adapter's F_c as held in cycle k: what its positions apply, each
+    // its delay later.
+    if (adapter_pid_) fc_history_[k % history_len_] = safe_ ? std::array<double, 4>{} : adapter_fc_;
+  }
+
+  // The adapter PID's F_c for position p from a MEAS. HARDWARE positions
+  // report what the adapter applied; the others are applied here, so the
+  // session's limits clamp them as they would the simulator's own demands.
+  void TakeAdapterForce(std::uint64_t k, int p, double f) {
+    if (hardware_[p]) {
+      adapter_fc_[p] = f;
+      return;
+    }
+    if (!std::isfinite(f)) {
+      Fault(k, StopKind::kFault, "adapter_pid: a non-finite F_c for %s in cycle %llu", PositionName(p),
+            static_cast<unsigned long long>(k));
+      return;
+    }
+    if (std::abs(f) > c_.limits.force_max) {
+      f = std::copysign(c_.limits.force_max, f);
+      ++counters_.force_clamps;
+    }
+    const double max_step = c_.limits.rate_max * P_;
+    const double change = f - adapter_fc_[p];
+    if (std::abs(change) > max_step) {
+      f = adapter_fc_[p] + std::copysign(max_step, change);
+      ++counters_.rate_clamps;
+    }
+    adapter_fc_[p] = f;
   }
 
   // The force at each position over cycle k.
@@ -418,7 +480,7 @@ class RtLoop {
       if (!ramping_ && !safe_ && io_.cancel && io_.cancel->load(std::memory_order_relaxed))
         StartRampOut(k, StopKind::kCancel);
       if (!ramping_ && !safe_ && k >= cycles_) StartRampOut(k, StopKind::kEnd);
-      if (ramping_ && k - ramp_from_ >= ramp_cycles_) break;
+      if (ramping_ && (k - ramp_from_ >= ramp_cycles_ || AdapterStopped())) break;
 
       // The send phase: at the top, the CMD of this cycle (computed at the
       // end of the last one from the plant at t_k).
@@ -547,6 +609,9 @@ class RtLoop {
   std::array<bool, 4> extrapolated_{};
   std::array<int, 4> stroke_over_{}, force_over_{};
   std::array<int, 4> cfg_index_{-1, -1, -1, -1};
+  std::array<bool, 4> hardware_{};
+  bool adapter_pid_ = false;
+  std::array<double, 4> adapter_fc_{};  // the adapter's newest F_c per position (PID in the adapter)
   std::array<int, kMaxChannels> position_of_cfg_{};
   std::array<std::optional<EmulatedActuator>, 4> emulated_;
   std::array<int, 4> inner_steps_{};
@@ -576,16 +641,30 @@ MasterSetup MakeMasterSetup(const SessionConfig& c, const SessionIo& io) {
   Config& cfg = s.config;
   cfg.period_us = static_cast<std::uint32_t>(std::llround(c.period() * 1e6));
   cfg.adapter_watchdog_cycles = static_cast<std::uint16_t>(c.AdapterWatchdogCycles());
-  cfg.controller_location = ControllerLocation::kSimulator;
-  // The simulator ramps its own demands out before STOP; the adapter's ramp
-  // then only has zeros to ramp.
-  cfg.ramp_out_s = std::min(0.1, std::max(c.ramp_out, c.period()));
-  int n = 0;
-  for (int p = 0; p < kPositions; ++p) {
+  cfg.controller_location = c.pid_in_adapter() ? ControllerLocation::kAdapter : ControllerLocation::kSimulator;
+  // SIMULATOR: the simulator ramps its own demands out before STOP; the
+  // adapter's ramp then only has zeros to ramp. ADAPTER: the adapter ramps
+  // its PID's output over the session's ramp_out.
+  cfg.ramp_out_s = c.pid_in_adapter() ? c.ramp_out : std::min(0.1, std::max(c.ramp_out, c.period()));
+  if (c.pid_in_adapter()) {
+    // SI gains (N/m, N/(m s), N s/m; N/rad, ...): the job's gains act on the
+    // scaled measurement, so each is multiplied by its scale.
+    s.required_caps |= kCapPidInAdapter;
+    const ControllerConfig& k = *c.controller;
+    const PidGains& yaw = k.yaw_gains();
+    cfg.pid = {k.lateral.kp * k.measurement_scale_y,  k.lateral.ki * k.measurement_scale_y,
+               k.lateral.kd * k.measurement_scale_y,  yaw.kp * k.measurement_scale_psi,
+               yaw.ki * k.measurement_scale_psi,      yaw.kd * k.measurement_scale_psi,
+               LeverArm(c)};
+  }
+  std::array<int, kMaxChannels> position_of{};
+  const int n = ConfigOrder(c, position_of);
+  for (int i = 0; i < n; ++i) {
+    const int p = position_of[i];
     const SessionChannel& ch = c.channels[p];
-    if (ch.mode != ChannelMode::kHardware) continue;
-    ChannelConfig& cc = cfg.channels[n++];
-    cc.adapter_channel = static_cast<std::uint8_t>(ch.adapter_channel);
+    ChannelConfig& cc = cfg.channels[i];
+    cc.adapter_channel = ch.mode == ChannelMode::kHardware ? static_cast<std::uint8_t>(ch.adapter_channel)
+                                                           : kNoAdapterChannel;
     cc.inner_loop = ch.inner_loop;
     cc.position = static_cast<Position>(p);
     cc.force_limit_N = c.limits.force_max;
@@ -709,6 +788,7 @@ SessionResult RunHilSession(const SessionConfig& config, SessionIo& io, const Se
   auto plant = MakeSessionPlant(config);
   result.plant = plant->Describe();
   if (config.has_hardware() && !io.link) throw SessionRefused("a HARDWARE channel needs a rig link");
+  if (config.pid_in_adapter() && !io.link) throw SessionRefused("controller.location ADAPTER needs a rig link");
   std::unique_ptr<SessionPlantModel> dry_plant;
   if (config.pace == Pace::kRealTime && config.dry_run > 0) dry_plant = MakeSessionPlant(config);
   const std::size_t capacity =

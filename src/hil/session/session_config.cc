@@ -102,6 +102,18 @@ void SessionConfig::Validate(const std::string& prefix) const {
           f("controller.delay"), controller->delay));
     }
   }
+  if (pid_in_adapter()) {
+    if (!controller) {
+      throw InvalidArgument(fmt::format("{} ADAPTER needs the controller's gains (controller.lateral)",
+                                        f("controller.location")));
+    }
+    // The adapter's PID is a plain backward-difference PID (docs/hil.md).
+    if (controller->derivative_filter_time != 0) {
+      throw InvalidArgument(fmt::format(
+          "{} must be 0 with controller.location ADAPTER: the adapter's PID has no derivative filter, got {} s",
+          f("controller.derivative_filter_time"), controller->derivative_filter_time));
+    }
+  }
   const double P = period();
   if (P * 1e6 != std::round(P * 1e6)) {
     throw InvalidArgument(fmt::format("{} must be a whole number of microseconds, got {} s",

@@ -87,6 +87,11 @@ struct SessionConfig {
   Pace pace = Pace::kRealTime;
   SendPhase send_phase = SendPhase::kTopOfCycle;
   std::optional<ControllerConfig> controller;  // absent: passive; its delay must be 0
+  // SIMULATOR: the loop's PID computes F_c for every position. ADAPTER (the
+  // paper's lower computer): the adapter runs the PID on the frame in each
+  // CMD and returns F_c for all four positions in its MEAS; IDEAL_DELAYED and
+  // EMULATED positions apply that F_c their delay after it arrived.
+  ControllerLocation controller_location = ControllerLocation::kSimulator;
   std::array<SessionChannel, kPositions> channels{};
   SessionLimits limits;
   int meas_timeout_cycles = 0;      // 0: max(3, ceil(20 ms / P))
@@ -105,6 +110,9 @@ struct SessionConfig {
 
   double period() const { return model_step * exchange_steps; }
   bool has_hardware() const;
+  bool pid_in_adapter() const { return controller_location == ControllerLocation::kAdapter; }
+  // The session talks to an adapter: a HARDWARE channel, or its PID there.
+  bool uses_link() const { return has_hardware() || pid_in_adapter(); }
   int MeasTimeoutCycles() const;
   int MaxMeasAge() const;
   int AdapterWatchdogCycles() const;
