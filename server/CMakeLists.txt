@@ -12,6 +12,7 @@ add_library(railstab_service STATIC
   job_service.cc
   metrics.cc
   reflection_auth.cc
+  rig_access.cc
   service_host.cc
   status_mapping.cc
   stream_reactors.cc

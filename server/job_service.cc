@@ -6,6 +6,7 @@
 
 #include "core/errors.h"
 #include "cosim_reactor.h"
+#include "rig_access.h"
 #include "railstab/v1/job_state.h"
 #include "runner/event_feed.h"
 #include "runner/job_errors.h"
@@ -29,8 +30,8 @@ grpc::ServerUnaryReactor* Answer(grpc::CallbackServerContext* context, const Tok
 }  // namespace
 
 JobServiceImpl::JobServiceImpl(jobs::JobStore& store, jobs::EventHub& hub,
-                               jobs::JobRunner& runner, TokenAuth auth)
-    : store_(store), hub_(hub), runner_(runner), auth_(std::move(auth)) {}
+                               jobs::JobRunner& runner, TokenAuth auth, v1::HilRigs rigs)
+    : store_(store), hub_(hub), runner_(runner), auth_(std::move(auth)), rigs_(std::move(rigs)) {}
 
 v1::Job JobServiceImpl::LoadJob(const std::string& id, bool include_spec) const {
   auto job = store_.GetJob(id, include_spec);
@@ -41,7 +42,12 @@ v1::Job JobServiceImpl::LoadJob(const std::string& id, bool include_spec) const 
 grpc::ServerUnaryReactor* JobServiceImpl::SubmitJob(grpc::CallbackServerContext* context,
                                                     const v1::SubmitJobRequest* request,
                                                     v1::SubmitJobResponse* response) {
-  return Answer(context, auth_, [&] { *response->mutable_job() = runner_.Submit(request->spec()); });
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  grpc::Status status = auth_.Check(*context);
+  if (status.ok()) status = CheckRigAccess(auth_, context->client_metadata(), request->spec(), rigs_);
+  if (status.ok()) status = StatusOf([&] { *response->mutable_job() = runner_.Submit(request->spec()); });
+  reactor->Finish(status);
+  return reactor;
 }
 
 grpc::ServerUnaryReactor* JobServiceImpl::GetJob(grpc::CallbackServerContext* context,

@@ -8,14 +8,17 @@
 #include "runner/event_hub.h"
 #include "runner/job_runner.h"
 #include "runner/job_store.h"
+#include "railstab/v1/spec.pb.h"
 #include "token_auth.h"
 
 namespace railstab::server {
 
 class JobServiceImpl final : public v1::JobService::CallbackService {
  public:
+  // `rigs`: the HIL rig profiles, for who may start a session on which
+  // (rig_access.h).
   JobServiceImpl(jobs::JobStore& store, jobs::EventHub& hub, jobs::JobRunner& runner,
-                 TokenAuth auth);
+                 TokenAuth auth, v1::HilRigs rigs = {});
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* context,
                                       const v1::SubmitJobRequest* request,
@@ -47,6 +50,7 @@ class JobServiceImpl final : public v1::JobService::CallbackService {
   jobs::EventHub& hub_;
   jobs::JobRunner& runner_;
   const TokenAuth auth_;
+  const v1::HilRigs rigs_;
 };
 
 }  // namespace railstab::server

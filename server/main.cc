@@ -48,7 +48,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(1, 86400));
   app.add_option("--tls-cert", options.tls_cert_file, "PEM certificate chain (enables TLS)");
   app.add_option("--tls-key", options.tls_key_file, "PEM private key");
-  app.add_option("--token-file", token_file, "require 'authorization: Bearer <token>'");
+  app.add_option("--token-file", token_file,
+                 "require 'authorization: Bearer <token>': one token per line, each optionally followed by "
+                 "scopes (hil:<rig>, hil:*) that a session on a hardware rig needs");
   app.add_option("--port-file", port_file, "write the bound port to this file once listening");
   app.add_option("--http", options.http.listen,
                  "serve the dashboard and /metrics on HOST:PORT (loopback unless --http-public; "
@@ -85,8 +87,13 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   try {
-    if (!token_file.empty()) options.token = railstab::server::ReadTokenFile(token_file);
+    if (!token_file.empty()) options.token = railstab::server::ReadTokenTable(token_file);
     if (!hil_rigs.empty()) options.kinds.hil_rigs = railstab::jobs::LoadHilRigs(hil_rigs);
+    for (const auto& rig : options.kinds.hil_rigs.rigs()) {
+      if (rig.kind() == railstab::v1::HilRig::UDP && options.token.empty())
+        spdlog::warn("rig '{}' is hardware and the server has no --token-file: any client may start a session "
+                     "on it (docs/hil.md, \"Rigs\")", rig.id());
+    }
     railstab::server::ServiceHost host(options);
     host.Start();
     const std::string host_part = options.listen.substr(0, options.listen.rfind(':'));

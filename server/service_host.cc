@@ -76,7 +76,8 @@ void ServiceHost::Start() {
   } catch (const std::exception& e) {
     spdlog::warn("retention: {}", e.what());
   }
-  service_ = std::make_unique<JobServiceImpl>(*store_, *hub_, *runner_, TokenAuth(options_.token));
+  service_ = std::make_unique<JobServiceImpl>(*store_, *hub_, *runner_, TokenAuth(options_.token),
+                                              options_.kinds.hil_rigs);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
