@@ -225,10 +225,33 @@ DelayIdentificationJobConfig ValidatedDelayIdentification(std::string_view prefi
                                                           const ServiceLimits& limits) {
   DelayIdentificationJobConfig c;
   const bool rows = s.time_size() > 0 || s.command_size() > 0 || s.measured_size() > 0;
+  if (!s.rig().empty()) {
+    // On a rig: the delay and the noise are the rig's, and the rig's
+    // actuator answers, not an emulated one.
+    if (rows) {
+      throw InvalidArgument(fmt::format("{}: with a rig the record is measured; time, command and measured must "
+                                        "be omitted", JoinField(prefix, "rig")));
+    }
+    for (const auto& [has, name] : {std::pair{s.has_transport_delay(), "transport_delay"},
+                                    std::pair{s.has_noise(), "noise"}}) {
+      if (has) {
+        throw InvalidArgument(fmt::format("{} is the rig's own with {}: omit it", JoinField(prefix, name),
+                                          JoinField(prefix, "rig")));
+      }
+    }
+    c.rig = s.rig();
+    c.adapter_channel = s.has_adapter_channel() ? static_cast<int>(s.adapter_channel()) : 0;
+    RequireInRange(JoinField(prefix, "adapter_channel"), c.adapter_channel, 0, 7);
+  } else if (s.has_adapter_channel() || s.has_overruns()) {
+    throw InvalidArgument(fmt::format("{} and {} are for a record measured on a rig: give {} too",
+                                      JoinField(prefix, "adapter_channel"), JoinField(prefix, "overruns"),
+                                      JoinField(prefix, "rig")));
+  }
   if (rows) {
     ConvertRows(prefix, s, limits, c);
   } else {
     ConvertGeneration(prefix, s, limits, c);
+    if (!c.rig.empty()) c.setup.transport_delay = 0;
   }
   ConvertIdentification(prefix, s, c);
   return c;

@@ -23,6 +23,8 @@ struct DelayIdentificationJobConfig {
   hil::DelaySignalSetup setup;    // generated records
   std::vector<double> time, command, measured;  // rows
   DelayIdentificationConfig identify;           // model set for an INERTIAL actuator
+  std::string rig;                // non-empty: the command goes to this rig (generated is then true)
+  int adapter_channel = 0;
 };
 
 DelayIdentificationJobConfig ValidatedDelayIdentification(std::string_view prefix,

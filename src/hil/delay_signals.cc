@@ -108,4 +108,10 @@ DelayRecord GenerateDelayRecord(const DelaySignalSetup& s) {
   return r;
 }
 
+std::vector<double> DelayCommand(const DelaySignalSetup& s) {
+  std::vector<double> command(s.Samples());
+  for (std::size_t k = 0; k < command.size(); ++k) command[k] = Command(s, static_cast<double>(k) * s.sample_time);
+  return command;
+}
+
 }  // namespace railstab::hil

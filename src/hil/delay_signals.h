@@ -40,5 +40,8 @@ struct DelayRecord {
 };
 
 DelayRecord GenerateDelayRecord(const DelaySignalSetup& setup);
+// The command alone, at k sample_time for k < Samples(): the test signal a
+// rig's actuator is driven with.
+std::vector<double> DelayCommand(const DelaySignalSetup& setup);
 
 }  // namespace railstab::hil

@@ -3,18 +3,22 @@
 // (docs/hil.md, "Delay identification").
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <ostream>
 #include <string>
 
 #include <fmt/format.h>
 
 #include "adapter/actuator_conversion.h"
+#include "adapter/hil_conversion.h"
 #include "adapter/json_text.h"
 #include "adapter/time_series_csv.h"
 #include "control/actuator_path.h"
 #include "core/errors.h"
+#include "core/validate.h"
 #include "adapter/struct_value.h"
 #include "kinds/job_kinds.h"
+#include "kinds/rig_session.h"
 
 namespace railstab::jobs {
 namespace {
@@ -141,18 +145,74 @@ void PutEstimate(google::protobuf::Map<std::string, google::protobuf::Value>& f,
   f["delay_" + name + "_ci_high_s"] = StructNumber(e.ci_high);
 }
 
+// The session that measures the delay on a rig (docs/hil.md, "Delay
+// identification on a rig"): open loop, no controller, the linear bogie as a
+// plant that only receives the measured force, the command at B1_FRONT on
+// the given adapter channel with 1 s raised-cosine ramps. An EMULATOR rig
+// started with --lockstep runs LOCKSTEP.
+v1::HilSession DelaySession(const v1::HilDelayIdentification& s, const DelayIdentificationJobConfig& c,
+                            const v1::HilRigs& rigs) {
+  v1::HilSession h;
+  h.set_rig(c.rig);
+  h.set_plant(v1::HilSession::LINEAR_BOGIE);
+  h.mutable_bogie()->set_preset("paper");
+  const double P = c.setup.sample_time;
+  h.set_duration(std::max(P, (static_cast<double>(c.setup.Samples()) - 1) * P));
+  h.set_model_step(P);
+  h.set_exchange_period(P);
+  h.set_ramp_in(1);
+  h.set_ramp_out(1);
+  for (const v1::HilRig& r : rigs.rigs()) {
+    if (r.id() != c.rig || r.kind() != v1::HilRig::EMULATOR) continue;
+    for (const std::string& a : r.emulator_args())
+      if (a == "--lockstep") h.set_pace(v1::HilSession::LOCKSTEP);
+  }
+  auto* ch = h.add_channels();
+  ch->set_position(v1::HilSession::Channel::B1_FRONT);
+  ch->set_mode(v1::HilSession::Channel::HARDWARE);
+  ch->set_adapter_channel(static_cast<std::uint32_t>(c.adapter_channel));
+  if (s.has_overruns()) *h.mutable_overruns() = s.overruns();
+  return h;
+}
+
 class DelayIdentificationJob final : public JobKind {
  public:
+  explicit DelayIdentificationJob(const KindOptions& options) : options_(options) {}
   std::string_view name() const override { return kDelay; }
 
   void Validate(const v1::JobSpec& spec, const ServiceLimits& limits) const override {
-    ValidatedDelayIdentification(kDelay, spec.hil_delay_identification(), limits);
+    const auto& s = spec.hil_delay_identification();
+    const DelayIdentificationJobConfig config = ValidatedDelayIdentification(kDelay, s, limits);
+    if (!config.rig.empty()) CheckOnRig(s, config, limits);
   }
 
   void Run(const v1::JobSpec& spec, const ServiceLimits& limits, JobContext& context) const override {
     DelayIdentificationJobConfig config = ValidatedDelayIdentification(kDelay, spec.hil_delay_identification(), limits);
     bool tripped = false;
-    if (config.generated) {
+    std::optional<RigSession> session;
+    if (!config.rig.empty()) {
+      CheckOnRig(spec.hil_delay_identification(), config, limits);
+      const std::vector<double> command = hil::DelayCommand(config.setup);
+      session.emplace(RunRigSession(kDelay, DelaySession(spec.hil_delay_identification(), config, options_.hil_rigs),
+                                    limits, options_, context, &command, 0));
+      const hil::SessionResult& r = session->result;
+      if (r.stop != hil::StopKind::kEnd) {
+        if (r.stop == hil::StopKind::kFault) throw std::runtime_error(r.reason);
+        throw Cancelled();
+      }
+      // F_c as sent and F_t as it came back, cycle by cycle, over the full
+      // cycles (the ramps included: the command's own 1 s fades).
+      config.time.clear();
+      config.command.clear();
+      config.measured.clear();
+      for (const hil::CycleRecord& rec : r.records) {
+        if (rec.k >= r.full_cycles) break;
+        config.time.push_back(rec.t);
+        config.command.push_back(rec.position[0].f_c);
+        config.measured.push_back(std::isfinite(rec.position[0].f_t) ? rec.position[0].f_t : 0.0);
+      }
+      if (config.command.size() < 16) throw std::runtime_error("the rig session recorded fewer than 16 cycles");
+    } else if (config.generated) {
       hil::DelayRecord record = hil::GenerateDelayRecord(config.setup);
       config.time = std::move(record.time);
       config.command = std::move(record.command);
@@ -179,8 +239,20 @@ class DelayIdentificationJob final : public JobKind {
     f["cross_correlation_peak"] = StructNumber(r.xcorr_peak);
     f["max_disagreement_s"] = StructNumber(r.max_disagreement);
     f["methods_disagree"].set_bool_value(r.disagree);
-    f["generated"].set_bool_value(config.generated);
-    if (config.generated) {
+    f["generated"].set_bool_value(config.generated && !session);
+    if (session) {
+      const hil::SessionResult& r = session->result;
+      f["rig"].set_string_value(config.rig);
+      f["adapter_rig_id"].set_string_value(r.adapter_rig_id);
+      f["adapter_emulator"].set_bool_value(r.adapter_emulated);
+      f["cycles"] = StructNumber(static_cast<double>(r.cycles));
+      f["rx_missed"] = StructNumber(static_cast<double>(r.counters.rx_missed));
+      f["rx_lost"] = StructNumber(static_cast<double>(r.counters.rx_lost));
+      f["overruns"] = StructNumber(static_cast<double>(r.counters.overruns));
+      f["lateness_us_p99"] = StructNumber(r.lateness.QuantileUs(0.99));
+      f["rt_policy"].set_string_value(r.realtime.rt_policy);
+      f["pace"].set_string_value(session->config.pace == hil::Pace::kLockstep ? "LOCKSTEP" : "REAL_TIME");
+    } else if (config.generated) {
       f["transport_delay_s"] = StructNumber(config.setup.transport_delay);
       f["stroke_tripped"].set_bool_value(tripped);
     }
@@ -189,11 +261,30 @@ class DelayIdentificationJob final : public JobKind {
       context.Log("warn", fmt::format("the methods disagree by {:.2f} ms (over 2 ms)", 1e3 * r.max_disagreement));
     }
   }
+
+ private:
+  // The derived session against the rig's profile, and the amplitude at
+  // most half of the rig's force limit (the test signal stays linear).
+  void CheckOnRig(const v1::HilDelayIdentification& s, const DelayIdentificationJobConfig& config,
+                  const ServiceLimits& limits) const {
+    const v1::HilSession session = DelaySession(s, config, options_.hil_rigs);
+    HilSessionJobConfig checked = ValidatedHilSession(kDelay, session, limits);
+    ApplyRig(kDelay, options_.hil_rigs, session, checked);
+    const double half = 0.5 * checked.session.limits.force_max;
+    if (config.setup.amplitude > half) {
+      throw InvalidArgument(fmt::format("{} must be at most half the rig's force_max ({} N) on rig '{}', got {} N",
+                                        JoinField(kDelay, "amplitude"), half, config.rig, config.setup.amplitude));
+    }
+  }
+
+  KindOptions options_;
 };
 
 }  // namespace
 
 std::unique_ptr<JobKind> MakeActuatorStudyJob() { return std::make_unique<ActuatorStudyJob>(); }
-std::unique_ptr<JobKind> MakeDelayIdentificationJob() { return std::make_unique<DelayIdentificationJob>(); }
+std::unique_ptr<JobKind> MakeDelayIdentificationJob(const KindOptions& options) {
+  return std::make_unique<DelayIdentificationJob>(options);
+}
 
 }  // namespace railstab::jobs

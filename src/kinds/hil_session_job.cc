@@ -28,6 +28,7 @@
 #include "core/errors.h"
 #include "hil/session/hil_session.h"
 #include "kinds/job_kinds.h"
+#include "kinds/rig_session.h"
 #include "runner/job_errors.h"
 
 namespace railstab::jobs {
@@ -229,6 +230,126 @@ void WriteHistogram(std::ostream& out, const char* name, const hil::LogHistogram
                      JsonNumber(h.QuantileUs(0.999)), JsonNumber(h.QuantileUs(1)), last ? "" : ",");
 }
 
+}  // namespace
+
+RigSession RunRigSession(std::string_view prefix, const v1::HilSession& spec, const ServiceLimits& limits,
+                         const KindOptions& options, JobContext& context, const std::vector<double>* inject,
+                         int inject_position) {
+  HilSessionJobConfig config = ValidatedHilSession(prefix, spec, limits);
+  const v1::HilRig* rig = ApplyRig(prefix, options.hil_rigs, spec, config);
+  hil::SessionConfig& c = config.session;
+  const std::filesystem::path folder = context.ResultPath("");
+  for (int p = 0; p < hil::kPositions; ++p) {
+    if (config.delay_from_job[p].empty()) continue;
+    const std::string field = fmt::format("hil_session.channels[{}].delay_from_job", hil::PositionName(p));
+    const double d = DelayFromJob(folder, config.delay_from_job[p], field);
+    const double P = c.period();
+    c.channels[p].delay = std::round(d / P) * P;
+    context.Log("info", fmt::format("{}: {:.2f} ms from job {}, applied as {} cycles ({:.1f} ms)",
+                                    hil::PositionName(p), d * 1e3, config.delay_from_job[p],
+                                    std::lround(d / P), c.channels[p].delay * 1e3));
+  }
+  c.Validate("hil_session");
+
+  RigLease lease;
+  std::optional<EmulatorProcess> emulator;
+  std::unique_ptr<hil::ActuatorLink> link;
+  if (rig) {
+    RigLocks::Instance().Acquire(rig->id(), context.job_id());
+    lease.rig = rig->id();
+    if (rig->kind() == v1::HilRig::EMULATOR) {
+      std::vector<std::string> args = {"--rig-id", rig->id()};
+      args.insert(args.end(), rig->emulator_args().begin(), rig->emulator_args().end());
+      args.insert(args.end(), config.emulator_args.begin(), config.emulator_args.end());
+      emulator.emplace(FindEmulator(options.emulator_path), args, folder);
+      link = std::make_unique<hil::UdpActuatorLink>(fmt::format("127.0.0.1:{}", emulator->port()));
+    } else {
+      link = std::make_unique<hil::UdpActuatorLink>(rig->endpoint(),
+                                                    rig->local().empty() ? "0.0.0.0:0" : rig->local());
+    }
+  }
+  context.WriteResultFile("cycles.schema.json", [](std::ostream& out) { out << hil::CycleRecordSchemaJson(); });
+
+  hil::SessionIo io;
+  io.link = link.get();
+  io.rig_id = rig ? rig->id() : "";
+  io.cycles_path = context.ResultPath("cycles.bin").string();
+  io.cancel = context.control().cancel;
+  io.inject = inject;
+  io.inject_position = inject_position;
+  io.estop = context.control().emergency_stop;
+  if (config.stall_at >= 0) {
+    io.stall_at_cycle = std::llround(config.stall_at / c.period());
+    io.stall_s = config.stall;
+  }
+  std::ofstream events_file(context.ResultPath("events.jsonl"));
+  const auto start = std::chrono::system_clock::now();
+  auto log_event = [&](const std::string& type, const std::string& fields) {
+    const double t = std::chrono::duration<double>(std::chrono::system_clock::now() - start).count();
+    events_file << fmt::format("{{\"wall_s\": {:.6f}, \"type\": \"{}\"{}}}\n", t, type, fields);
+    events_file.flush();
+  };
+  hil::SessionEvents events;
+  events.on_state = [&](const std::string& state, const std::string& detail) {
+    v1::JobEvent e;
+    e.mutable_hil_state()->set_state(state);
+    e.mutable_hil_state()->set_detail(detail);
+    context.Publish(std::move(e));
+    log_event("state", fmt::format(", \"state\": {}, \"detail\": {}", JsonString(state), JsonString(detail)));
+  };
+  events.on_fault = [&](const std::string& reason) {
+    v1::JobEvent e;
+    e.mutable_hil_fault()->set_reason(reason);
+    context.Publish(std::move(e));
+    log_event("fault", fmt::format(", \"reason\": {}", JsonString(reason)));
+  };
+  events.on_telemetry = [&](const hil::TelemetryWindow& w) {
+    v1::JobEvent e;
+    auto* t = e.mutable_hil_telemetry();
+    t->set_t_start(w.t_start);
+    t->set_t_end(w.t_end);
+    t->set_first_cycle(w.first_cycle);
+    t->set_cycles(w.cycles);
+    for (const auto& n : w.names) t->add_names(n);
+    for (const auto& s : w.signals) {
+      t->add_min(s.min);
+      t->add_max(s.max);
+      t->add_last(s.last);
+    }
+    context.Publish(std::move(e));
+  };
+  events.on_timing = [&](const hil::TimingSnapshot& s) {
+    v1::JobEvent e;
+    auto* t = e.mutable_hil_timing();
+    t->set_t(s.t);
+    t->set_cycles(s.cycles);
+    t->set_lateness_p50_us(s.lateness_p50_us);
+    t->set_lateness_p99_us(s.lateness_p99_us);
+    t->set_lateness_max_us(s.lateness_max_us);
+    t->set_exec_p99_us(s.exec_p99_us);
+    t->set_overruns(s.overruns);
+    t->set_rx_missed(s.rx_missed);
+    t->set_rtt_p50_us(s.rtt_p50_us);
+    t->set_rtt_p99_us(s.rtt_p99_us);
+    context.Publish(std::move(e));
+    log_event("timing", fmt::format(", \"t\": {}, \"lateness_p99_us\": {}, \"overruns\": {}", JsonNumber(s.t),
+                                    JsonNumber(s.lateness_p99_us), s.overruns));
+  };
+  events.on_progress = [&](double f) { context.control().ReportProgress(f); };
+
+  hil::SessionResult result;
+  try {
+    result = hil::RunHilSession(c, io, events);
+  } catch (const hil::SessionRefused& e) {
+    log_event("refused", fmt::format(", \"reason\": {}", JsonString(e.what())));
+    throw FailedPrecondition(e.what());
+  }
+  if (emulator) emulator->Stop();
+  return {std::move(c), std::move(result), rig};
+}
+
+namespace {
+
 class HilSessionJob final : public JobKind {
  public:
   explicit HilSessionJob(const KindOptions& options) : options_(options) {}
@@ -240,120 +361,13 @@ class HilSessionJob final : public JobKind {
   }
 
   void Run(const v1::JobSpec& spec, const ServiceLimits& limits, JobContext& context) const override {
-    HilSessionJobConfig config = ValidatedHilSession(kKind, spec.hil_session(), limits);
-    const v1::HilRig* rig = ApplyRig(kKind, options_.hil_rigs, spec.hil_session(), config);
-    hil::SessionConfig& c = config.session;
-    const std::filesystem::path folder = context.ResultPath("");
-    for (int p = 0; p < hil::kPositions; ++p) {
-      if (config.delay_from_job[p].empty()) continue;
-      const std::string field = fmt::format("hil_session.channels[{}].delay_from_job", hil::PositionName(p));
-      const double d = DelayFromJob(folder, config.delay_from_job[p], field);
-      const double P = c.period();
-      c.channels[p].delay = std::round(d / P) * P;
-      context.Log("info", fmt::format("{}: {:.2f} ms from job {}, applied as {} cycles ({:.1f} ms)",
-                                      hil::PositionName(p), d * 1e3, config.delay_from_job[p],
-                                      std::lround(d / P), c.channels[p].delay * 1e3));
-    }
-    c.Validate("hil_session");
-
-    RigLease lease;
-    std::optional<EmulatorProcess> emulator;
-    std::unique_ptr<hil::ActuatorLink> link;
-    if (rig) {
-      RigLocks::Instance().Acquire(rig->id(), context.job_id());
-      lease.rig = rig->id();
-      if (rig->kind() == v1::HilRig::EMULATOR) {
-        std::vector<std::string> args = {"--rig-id", rig->id()};
-        args.insert(args.end(), rig->emulator_args().begin(), rig->emulator_args().end());
-        args.insert(args.end(), config.emulator_args.begin(), config.emulator_args.end());
-        emulator.emplace(FindEmulator(options_.emulator_path), args, folder);
-        link = std::make_unique<hil::UdpActuatorLink>(fmt::format("127.0.0.1:{}", emulator->port()));
-      } else {
-        link = std::make_unique<hil::UdpActuatorLink>(rig->endpoint(),
-                                                      rig->local().empty() ? "0.0.0.0:0" : rig->local());
-      }
-    }
-    context.WriteResultFile("cycles.schema.json", [](std::ostream& out) { out << hil::CycleRecordSchemaJson(); });
-
-    hil::SessionIo io;
-    io.link = link.get();
-    io.rig_id = rig ? rig->id() : "";
-    io.cycles_path = context.ResultPath("cycles.bin").string();
-    io.cancel = context.control().cancel;
-    io.estop = context.control().emergency_stop;
-    if (config.stall_at >= 0) {
-      io.stall_at_cycle = std::llround(config.stall_at / c.period());
-      io.stall_s = config.stall;
-    }
-    std::ofstream events_file(context.ResultPath("events.jsonl"));
-    const auto start = std::chrono::system_clock::now();
-    auto log_event = [&](const std::string& type, const std::string& fields) {
-      const double t = std::chrono::duration<double>(std::chrono::system_clock::now() - start).count();
-      events_file << fmt::format("{{\"wall_s\": {:.6f}, \"type\": \"{}\"{}}}\n", t, type, fields);
-      events_file.flush();
-    };
-    hil::SessionEvents events;
-    events.on_state = [&](const std::string& state, const std::string& detail) {
-      v1::JobEvent e;
-      e.mutable_hil_state()->set_state(state);
-      e.mutable_hil_state()->set_detail(detail);
-      context.Publish(std::move(e));
-      log_event("state", fmt::format(", \"state\": {}, \"detail\": {}", JsonString(state), JsonString(detail)));
-    };
-    events.on_fault = [&](const std::string& reason) {
-      v1::JobEvent e;
-      e.mutable_hil_fault()->set_reason(reason);
-      context.Publish(std::move(e));
-      log_event("fault", fmt::format(", \"reason\": {}", JsonString(reason)));
-    };
-    events.on_telemetry = [&](const hil::TelemetryWindow& w) {
-      v1::JobEvent e;
-      auto* t = e.mutable_hil_telemetry();
-      t->set_t_start(w.t_start);
-      t->set_t_end(w.t_end);
-      t->set_first_cycle(w.first_cycle);
-      t->set_cycles(w.cycles);
-      for (const auto& n : w.names) t->add_names(n);
-      for (const auto& s : w.signals) {
-        t->add_min(s.min);
-        t->add_max(s.max);
-        t->add_last(s.last);
-      }
-      context.Publish(std::move(e));
-    };
-    events.on_timing = [&](const hil::TimingSnapshot& s) {
-      v1::JobEvent e;
-      auto* t = e.mutable_hil_timing();
-      t->set_t(s.t);
-      t->set_cycles(s.cycles);
-      t->set_lateness_p50_us(s.lateness_p50_us);
-      t->set_lateness_p99_us(s.lateness_p99_us);
-      t->set_lateness_max_us(s.lateness_max_us);
-      t->set_exec_p99_us(s.exec_p99_us);
-      t->set_overruns(s.overruns);
-      t->set_rx_missed(s.rx_missed);
-      t->set_rtt_p50_us(s.rtt_p50_us);
-      t->set_rtt_p99_us(s.rtt_p99_us);
-      context.Publish(std::move(e));
-      log_event("timing", fmt::format(", \"t\": {}, \"lateness_p99_us\": {}, \"overruns\": {}", JsonNumber(s.t),
-                                      JsonNumber(s.lateness_p99_us), s.overruns));
-    };
-    events.on_progress = [&](double f) { context.control().ReportProgress(f); };
-
-    hil::SessionResult result;
-    try {
-      result = hil::RunHilSession(c, io, events);
-    } catch (const hil::SessionRefused& e) {
-      log_event("refused", fmt::format(", \"reason\": {}", JsonString(e.what())));
-      throw FailedPrecondition(e.what());
-    }
-    if (emulator) emulator->Stop();
-    WriteResults(c, result, rig, context);
-    switch (result.stop) {
+    const RigSession run = RunRigSession(kKind, spec.hil_session(), limits, options_, context);
+    WriteResults(run.config, run.result, run.rig, context);
+    switch (run.result.stop) {
       case hil::StopKind::kEnd: break;
       case hil::StopKind::kCancel:
       case hil::StopKind::kEmergency: throw Cancelled();
-      case hil::StopKind::kFault: throw std::runtime_error(result.reason);
+      case hil::StopKind::kFault: throw std::runtime_error(run.result.reason);
     }
   }
 

@@ -10,7 +10,7 @@ JobKindRegistry DefaultJobKinds(const KindOptions& options) {
   registry.Add(MakeVehicleSimulationJob());
   registry.Add(MakeVehicleAnalysisJob());
   registry.Add(MakeActuatorStudyJob());
-  registry.Add(MakeDelayIdentificationJob());
+  registry.Add(MakeDelayIdentificationJob(options));
   registry.Add(MakeHilSessionJob(options));
   return registry;
 }

@@ -22,7 +22,7 @@ std::unique_ptr<JobKind> MakeOptimisationJob();
 std::unique_ptr<JobKind> MakeVehicleSimulationJob();
 std::unique_ptr<JobKind> MakeVehicleAnalysisJob();
 std::unique_ptr<JobKind> MakeActuatorStudyJob();
-std::unique_ptr<JobKind> MakeDelayIdentificationJob();
+std::unique_ptr<JobKind> MakeDelayIdentificationJob(const KindOptions& options);
 std::unique_ptr<JobKind> MakeHilSessionJob(const KindOptions& options);
 
 // Every kind above, for the server's runner.

@@ -76,6 +76,10 @@ std::string RigsJson(int udp_port, const std::string& lockstep_extra = "") {
       "--delay-meas", "0.001", "--jitter", "0"],
       "limits": {{"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025}},
       "watchdog": {{"meas_timeout_cycles": 50, "adapter_watchdog_cycles": 100}}}},
+    {{"id": "emu30", "kind": "EMULATOR", "emulator_args": ["--channels", "2", "--actuator", "ideal", "--noise-N", "0",
+      "--delay-cmd", "0.015", "--delay-meas", "0.015", "--jitter", "0.001"],
+      "limits": {{"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025}},
+      "watchdog": {{"meas_timeout_cycles": 80, "adapter_watchdog_cycles": 100}}}},
     {{"id": "lockstep", "kind": "EMULATOR", "emulator_args": ["--channels", "2", "--lockstep", "--actuator", "ideal",
       "--noise-N", "0", "--coil-limit", "1e6", "--delay-cmd", "0.015", "--delay-meas", "0.015"{}],
       "limits": {{"force_max": 1e6, "rate_max": 1e9}}}},
@@ -271,6 +275,106 @@ TEST_F(HilSessionTest, AdapterPidSessionRampsOutThroughTheAdapter) {
   // The delayed position applies the adapter's F_c 30 cycles after it came.
   for (std::size_t k = 30; k < records.size(); k += 53)
     EXPECT_DOUBLE_EQ(records[k].position[1].f_applied, records[k - 30].position[1].f_c) << k;
+}
+
+// T11 on the emulator over UDP: the delay identification drives the rig's
+// actuator with the test signal through the real-time loop, open loop, and
+// identifies the delay from F_c as sent and F_t as it came back. LOCKSTEP
+// with 15 + 15 cycles of link delay and an ideal actuator: every method
+// finds 30 ms (within its interval and 0.3 ms); in real time with 15 + 15 ms
+// and 1 ms of jitter, the loop's delay, which the protocol measures on its
+// own as the mean MEAS age.
+TEST_F(HilSessionTest, DelayIdentificationOnTheEmulatorFindsTheLinksDelay) {
+  StartServer();
+  const std::string signal = R"("frequencies_hz": [5, 10], "periods": 20, "amplitude": 500, "bootstrap_samples": 200)";
+  {
+    std::string id, message;
+    ASSERT_EQ(Run(R"({"name": "delay lockstep", "hil_delay_identification": {"rig": "lockstep", )" + signal + "}}",
+                  &id, &message),
+              v1::SUCCEEDED)
+        << message;
+    const auto s = ReadJson(JobDir(id) / "summary.json");
+    EXPECT_EQ(Text(s, "pace"), "LOCKSTEP");
+    EXPECT_EQ(Text(s, "rig"), "lockstep");
+    for (const char* m : {"peak", "xcorr", "frf"}) {
+      const std::string key = std::string("delay_") + m + "_s";
+      EXPECT_NEAR(Number(s, key), 0.030, 3e-4) << key;
+      EXPECT_LE(Number(s, std::string("delay_") + m + "_ci_low_s"), Number(s, key) + 1e-12) << m;
+      EXPECT_GE(Number(s, std::string("delay_") + m + "_ci_high_s"), Number(s, key) - 1e-12) << m;
+    }
+    EXPECT_TRUE(fs::exists(JobDir(id) / "delay_raw.csv"));
+    EXPECT_TRUE(fs::exists(JobDir(id) / "cycles.bin"));
+  }
+  {
+    std::string id, message;
+    ASSERT_EQ(Run(R"({"name": "delay rt", "hil_delay_identification": {"rig": "emu30", )" + signal + ", " +
+                      kTolerantOverruns + "}}",
+                  &id, &message),
+              v1::SUCCEEDED)
+        << message;
+    const auto s = ReadJson(JobDir(id) / "summary.json");
+    EXPECT_EQ(Text(s, "pace"), "REAL_TIME");
+    // The independent measure: the age of each MEAS in cycles, from the
+    // protocol's cycle echo (the cycle of the CMD the emulator had applied
+    // when it sampled F_t). Over the record its mean is the delay the
+    // loop saw: 30 ms of transport, the jitter's mean on both paths, the
+    // emulator's tick and the wait for the next cycle's top.
+    double age = 0;
+    std::size_t n = 0;
+    for (const auto& r : Records(id)) {
+      if (r.meas_age < 0 || r.state != static_cast<std::uint8_t>(hil::CycleState::kRunning)) continue;
+      age += static_cast<double>(r.meas_age);
+      ++n;
+    }
+    ASSERT_GT(n, 1000u);
+    const double loop = age / static_cast<double>(n) * 0.001;
+    EXPECT_GT(loop, 0.030);
+    EXPECT_LT(loop, 0.036);
+    // Every method between the transport delay and the transport plus both
+    // paths' largest jitter and one and a half cycles of sampling; the
+    // cross-correlation and the FRF within 1.5 ms of the mean MEAS age (the
+    // spec's 1 ms plus half a cycle: the age is whole cycles, unweighted,
+    // where the methods weight by the signal).
+    // The peak interval reads the peak of a held (staircase) F_t, whose flat
+    // top biases the parabola up to half a cycle late (docs/hil.md).
+    for (const char* m : {"peak", "xcorr", "frf"}) {
+      const std::string key = std::string("delay_") + m + "_s";
+      EXPECT_GT(Number(s, key), 0.030) << key;
+      EXPECT_LT(Number(s, key), 0.0335) << key;
+    }
+    for (const char* m : {"xcorr", "frf"}) {
+      const std::string key = std::string("delay_") + m + "_s";
+      EXPECT_NEAR(Number(s, key), loop, 1.5e-3) << key << ", the MEAS age gives " << loop;
+    }
+  }
+}
+
+// The delay identification on a rig refuses what the rig owns, and an
+// amplitude over half its force limit.
+TEST_F(HilSessionTest, DelayIdentificationOnARigRefusesTheRigsOwnFields) {
+  StartServer();
+  auto connection = server_->Connect();
+  auto refused = [&](const std::string& spec) {
+    try {
+      SubmitJson(connection, spec);
+    } catch (const client::RpcError& e) {
+      EXPECT_EQ(e.code, grpc::StatusCode::INVALID_ARGUMENT) << e.what();
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "accepted: " << spec;
+    return std::string();
+  };
+  EXPECT_NE(refused(R"({"hil_delay_identification": {"rig": "emu", "transport_delay": 0.03}})")
+                .find("hil_delay_identification.transport_delay is the rig's own"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"hil_delay_identification": {"rig": "emu", "amplitude": 2000}})")
+                .find("hil_delay_identification.amplitude must be at most half the rig's force_max (1500 N)"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"hil_delay_identification": {"rig": "nope"}})")
+                .find("hil_delay_identification.rig 'nope' is not a rig of this server"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"hil_delay_identification": {"adapter_channel": 1}})").find("give hil_delay_identification.rig"),
+            std::string::npos);
 }
 
 // T5: the emulator killed mid-run. The session faults adapter_timeout after

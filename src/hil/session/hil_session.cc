@@ -261,6 +261,7 @@ class RtLoop {
       fc[2 * j] = loop_commands_.computed(0);
       fc[2 * j + 1] = loop_commands_.computed(1);
     }
+    if (io_.inject) fc[io_.inject_position] = k < io_.inject->size() ? (*io_.inject)[k] : 0.0;
     const double factor = DemandFactor(k);
     const double max_step = c_.limits.rate_max * P_;
     for (int p = 0; p < kPositions; ++p) {

@@ -78,6 +78,11 @@ struct SessionIo {
   std::string cycles_path;        // cycles.bin; empty: records kept in memory only
   const std::atomic<bool>* cancel = nullptr;
   const std::atomic<bool>* estop = nullptr;
+  // A test signal (hil_delay_identification on a rig): the demand at
+  // position `inject_position` in cycle k is (*inject)[k], 0 past its end,
+  // before the ramps and clamps. Read-only on the real-time thread.
+  const std::vector<double>* inject = nullptr;
+  int inject_position = 0;
   // Test aid: busy-waits `stall_s` inside cycle `stall_at_cycle` (T12).
   std::int64_t stall_at_cycle = -1;
   double stall_s = 0;
