@@ -67,13 +67,16 @@ add_library(railstab_lib STATIC ${RAILSTAB_LIB_SOURCES})
 # The batched objective kernel (solve/objective_batch.h): both builds at -O3
 # (the lane loops vectorise), one of them with AVX2, chosen at run time. No
 # FMA: contraction stays off, so both give the same bits.
-# The same for the spectral objectives' sum (optimise/spectral_kernel.h).
+# The same for the spectral objectives' sum (optimise/spectral_kernel.h) and
+# the stability screen's grid pass (optimise/screen_kernel.h).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/solve/objective_batch_portable.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/optimise/spectral_kernel_portable.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/optimise/screen_kernel_portable.cc
   PROPERTIES COMPILE_OPTIONS "-O3")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/solve/objective_batch_avx2.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/optimise/spectral_kernel_avx2.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/optimise/screen_kernel_avx2.cc
     PROPERTIES COMPILE_OPTIONS "-O3;-mavx2")
 endif()
 target_include_directories(railstab_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)

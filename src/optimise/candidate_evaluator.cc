@@ -139,35 +139,62 @@ void CandidateEvaluator::EvaluateBatch(std::span<const Decision> xs,
     throw std::invalid_argument("CandidateEvaluator::EvaluateBatch: one output per decision");
   }
   const Parts& p = *parts_;
-  // 1. The stability and margin screens (exact where they cannot decide).
-  std::vector<ControllerConfig> run;
-  std::vector<std::size_t> where;
-  for (std::size_t i = 0; i < xs.size(); ++i) {
-    const ControllerConfig c = Controller(xs[i]);
+  // 1. The stability and margin screens, each over the whole batch
+  // (StabilityScreen::CheckBatch: Check's verdicts), exact where they cannot
+  // decide.
+  const std::size_t n = xs.size();
+  std::vector<ControllerConfig> cs(n);
+  std::vector<PidGains> lat(n), yaw(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cs[i] = Controller(xs[i]);
+    lat[i] = cs[i].lateral;
+    yaw[i] = cs[i].yaw_gains();
+    out[i] = Evaluation{};
+  }
+  std::vector<std::optional<ExactVerdict>> exact(n);
+  auto exact_verdict = [&](std::size_t i) -> const ExactVerdict& {
+    if (!exact[i]) exact[i] = Exact(xs[i]);
+    out[i].exact = true;
+    return *exact[i];
+  };
+  std::vector<ScreenVerdict> v(n);
+  p.screen.CheckBatch(lat, yaw, v);
+  std::vector<std::size_t> stable;  // candidates with no unstable pole
+  for (std::size_t i = 0; i < n; ++i) {
     Evaluation& e = out[i];
-    e = Evaluation{};
-    std::optional<ExactVerdict> exact;
-    auto exact_verdict = [&]() -> const ExactVerdict& {
-      if (!exact) exact = Exact(xs[i]);
-      e.exact = true;
-      return *exact;
-    };
-    const ScreenVerdict v = p.screen.Check(c.lateral, c.yaw_gains());
-    e.unstable_poles = v.decided ? v.unstable_poles : exact_verdict().unstable_poles;
+    e.unstable_poles = v[i].decided ? v[i].unstable_poles : exact_verdict(i).unstable_poles;
     if (e.unstable_poles > 0) {
       e.violation = ConstraintViolation(e.unstable_poles, 0, 0);
       continue;
     }
-    if (p.margin_screen) {
-      const ScreenVerdict m = p.margin_screen->Check(c.lateral, c.yaw_gains());
-      e.margin_roots = m.decided ? m.unstable_poles : exact_verdict().outside_region;
+    stable.push_back(i);
+  }
+  std::vector<ControllerConfig> run;
+  std::vector<std::size_t> where;
+  if (p.margin_screen) {
+    std::vector<PidGains> mlat, myaw;
+    for (const std::size_t i : stable) {
+      mlat.push_back(lat[i]);
+      myaw.push_back(yaw[i]);
+    }
+    std::vector<ScreenVerdict> m(stable.size());
+    p.margin_screen->CheckBatch(mlat, myaw, m);
+    for (std::size_t k = 0; k < stable.size(); ++k) {
+      const std::size_t i = stable[k];
+      Evaluation& e = out[i];
+      e.margin_roots = m[k].decided ? m[k].unstable_poles : exact_verdict(i).outside_region;
       if (e.margin_roots > 0) {
         e.violation = ConstraintViolation(0, e.margin_roots, 0);
         continue;
       }
+      run.push_back(cs[i]);
+      where.push_back(i);
     }
-    run.push_back(c);
-    where.push_back(i);
+  } else {
+    for (const std::size_t i : stable) {
+      run.push_back(cs[i]);
+      where.push_back(i);
+    }
   }
   // 2. The objectives of those that passed.
   if (p.spectral) {

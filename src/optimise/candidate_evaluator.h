@@ -67,8 +67,8 @@ class CandidateEvaluator {
 
   Evaluation Evaluate(const Decision& x) const;  // EvaluateBatch of one
   // Evaluate of each xs[i] into out[i] (same sizes): the constraint screens
-  // per candidate, then the TIME_DOMAIN objectives of those that pass
-  // through the batched kernel on each training seed
+  // over the batch (StabilityScreen::CheckBatch, the verdicts of Check),
+  // then the TIME_DOMAIN objectives of those that pass through the batched kernel on each training seed
   // (LinearSimulationCase::ObjectivesBatch). A candidate's result depends on
   // its decision alone, not on the batch.
   void EvaluateBatch(std::span<const Decision> xs, std::span<Evaluation> out) const;

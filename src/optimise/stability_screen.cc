@@ -1,13 +1,16 @@
 #include "optimise/stability_screen.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "control/allocation.h"
 #include "control/pid_channel.h"
 #include "control/sampled_controller.h"
 #include "core/complex_product.h"
+#include "optimise/screen_kernel.h"
 
 namespace railstab {
 
@@ -187,6 +190,25 @@ StabilityScreen::StabilityScreen(const ContinuousPlant& plant, const DiscretePla
       }
     }
   }
+  namespace sk = screen_kernel;
+  const std::size_t points = grid_.size();
+  soa_.assign(sk::kFields * points, 0.0);
+  for (std::size_t i = 0; i < points; ++i) {
+    const Point& p = grid_[i];
+    auto put = [&](int field, Complex v) {
+      soa_[field * points + i] = v.real();
+      soa_[(field + 1) * points + i] = v.imag();
+    };
+    put(sk::kTrRe, p.tr);
+    put(sk::kDetRe, p.det);
+    put(sk::kM11Re, p.m11);
+    put(sk::kM22Re, p.m22);
+    put(sk::kWRe, p.w);
+    put(sk::kW2Re, p.w2);
+    put(sk::kIntRe, p.pid.integral);
+    put(sk::kDerRe, p.pid.derivative);
+    put(sk::kWDerRe, p.pid.weighted_derivative);
+  }
 }
 
 Eigen::Matrix2cd StabilityScreen::DirectResponse(double theta) const {
@@ -354,7 +376,57 @@ ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) c
   for (std::size_t i = path.size() - 1; i > 0; --i) {
     step(std::conj(path[i]), std::conj(path[i - 1]));
   }
-  if (!ok || steps % 4 != 0) {
+  if (!ok) {
+    v.decided = false;
+    return v;
+  }
+  return FromSteps(steps);
+}
+
+// Grid step i (from point i - 1 to i) of Check's path, bisected as Check's
+// `refine` does; its quadrant steps and those of its mirror image are added
+// to `steps`. False where Check gives up (depth limit, a point at the origin).
+bool StabilityScreen::BisectedSteps(std::size_t i, const PidGains& lat, const PidGains& yaw,
+                                    bool shared, int& steps) const {
+  thread_local std::vector<Complex> path;
+  path.clear();
+  const bool at_one = Z(0) == Complex(1.0);
+  const Complex ga = i > 1                   ? Wound(grid_[i - 1], lat, yaw, shared)
+                     : at_one && inertial_ ? Complex(1.0)
+                                           : Complex(Wound(grid_[0], lat, yaw, shared).real());
+  const Complex gb = Wound(grid_[i], lat, yaw, shared);
+  path.push_back(ga);
+  bool ok = true;
+  auto refine = [&](auto&& self, double ta, Complex a, double tb, Complex b, int depth) -> void {
+    if (!ok) return;
+    if (SmallTurn(a, b)) {
+      path.push_back(b);
+      return;
+    }
+    if (depth >= kMaxDepth) {
+      ok = false;
+      return;
+    }
+    const double tm = 0.5 * (ta + tb);
+    const Complex gm = Wound(Evaluate(tm), lat, yaw, shared);
+    self(self, ta, a, tm, gm, depth + 1);
+    self(self, tm, gm, tb, b, depth + 1);
+  };
+  refine(refine, theta_[i - 1], ga, theta_[i], gb, 0);
+  if (!ok) return false;
+  for (std::size_t j = 1; j < path.size(); ++j) {
+    const int a = Quadrant(path[j - 1]), b = Quadrant(path[j]);
+    const int ma = Quadrant(std::conj(path[j])), mb = Quadrant(std::conj(path[j - 1]));
+    if (a < 0 || b < 0 || ma < 0 || mb < 0) return false;
+    const int dq = (b - a + 4) % 4, dm = (mb - ma + 4) % 4;
+    steps += (dq == 1 ? 1 : dq == 3 ? -1 : 0) + (dm == 1 ? 1 : dm == 3 ? -1 : 0);
+  }
+  return true;
+}
+
+ScreenVerdict StabilityScreen::FromSteps(int steps) const {
+  ScreenVerdict v;
+  if (steps % 4 != 0) {
     v.decided = false;
     return v;
   }
@@ -366,6 +438,86 @@ ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) c
   }
   v.stable = v.unstable_poles == 0;
   return v;
+}
+
+void StabilityScreen::CheckBatch(std::span<const PidGains> lat, std::span<const PidGains> yaw,
+                                 std::span<ScreenVerdict> out, BatchIsa isa,
+                                 ScreenBatchStats* stats) const {
+  namespace sk = screen_kernel;
+  if (lat.size() != yaw.size() || out.size() != lat.size()) {
+    throw std::invalid_argument("StabilityScreen::CheckBatch: one lateral, yaw and verdict each");
+  }
+  if (stats) *stats = ScreenBatchStats{};
+  if (isa == BatchIsa::kAuto) isa = BatchIsaSelected();
+  if (!BatchIsaAvailable(isa)) {
+    throw std::invalid_argument("StabilityScreen::CheckBatch: AVX2 not on this CPU");
+  }
+  if (degenerate_) {
+    for (ScreenVerdict& v : out) v = ScreenVerdict{false, false, 0};
+    return;
+  }
+  // Lanes share the form of the determinant (Wound): shared gains, and which
+  // rows are weighted by w. Candidates are grouped by it, in order.
+  auto form = [&](std::size_t i) {
+    const bool shared = lat[i].kp == yaw[i].kp && lat[i].ki == yaw[i].ki && lat[i].kd == yaw[i].kd;
+    const bool w1 = lat[i].ki != 0 && !inertial_;
+    const bool w2 = yaw[i].ki != 0 && !inertial_;
+    return shared ? (w1 ? 1 : 0) : 2 + (w1 ? 1 : 0) + (w2 ? 2 : 0);
+  };
+  constexpr int kForms = 6;
+  std::array<std::size_t, sk::kLanes> pending[kForms];
+  int filled[kForms] = {};
+  sk::Input in;
+  for (int f = 0; f < sk::kFields; ++f) in.field[f] = soa_.data() + f * grid_.size();
+  in.points = grid_.size();
+  in.sample_time = T_;
+  in.start_at_one = Z(0) == Complex(1.0) && inertial_;
+  auto run = [&](int k) {
+    const int count = filled[k];
+    if (count == 0) return;
+    const std::array<std::size_t, sk::kLanes>& idx = pending[k];
+    in.shared = k < 2;
+    in.weighted_lat = k < 2 ? k == 1 : ((k - 2) & 1) != 0;
+    in.weighted_yaw = k < 2 ? k == 1 : ((k - 2) & 2) != 0;
+    for (int lane = 0; lane < sk::kLanes; ++lane) {
+      // Padding lanes repeat the last candidate.
+      const std::size_t i = idx[std::min(lane, count - 1)];
+      in.kp[0][lane] = lat[i].kp;
+      in.ki[0][lane] = lat[i].ki;
+      in.kd[0][lane] = lat[i].kd;
+      in.kp[1][lane] = yaw[i].kp;
+      in.ki[1][lane] = yaw[i].ki;
+      in.kd[1][lane] = yaw[i].kd;
+    }
+    sk::Output o;
+    if (isa == BatchIsa::kAvx2) {
+      sk::CountAvx2(in, o);
+    } else {
+      sk::CountPortable(in, o);
+    }
+    for (int lane = 0; lane < count; ++lane) {
+      const std::size_t i = idx[lane];
+      if (!o.usable[lane]) {
+        out[i] = Check(lat[i], yaw[i]);
+        if (stats) ++stats->scalar_checks;
+        continue;
+      }
+      int steps = static_cast<int>(o.steps[lane]);
+      bool ok = true;
+      for (int d = 0; d < o.dirty_count[lane] && ok; ++d) {
+        ok = BisectedSteps(o.dirty[lane][d], lat[i], yaw[i], in.shared, steps);
+        if (stats) ++stats->bisected_steps;
+      }
+      out[i] = ok ? FromSteps(steps) : ScreenVerdict{false, false, 0};
+    }
+    filled[k] = 0;
+  };
+  for (std::size_t i = 0; i < lat.size(); ++i) {
+    const int k = form(i);
+    pending[k][filled[k]++] = i;
+    if (filled[k] == sk::kLanes) run(k);
+  }
+  for (int k = 0; k < kForms; ++k) run(k);
 }
 
 }  // namespace railstab

@@ -35,9 +35,19 @@
 // limit, the verdict is `decided = false` and the caller must use the exact
 // eigenvalue check. The screen is not a proof; callers re-verify what they
 // publish (docs/optimisation.md).
+//
+// CheckBatch runs the grid pass of four candidates at once, one per SIMD lane
+// (optimise/screen_kernel.h, a portable and an AVX2 build chosen at run time
+// like the objective kernels); the grid steps that need bisecting are then
+// bisected one candidate at a time as Check does, and a candidate whose pass
+// meets a point at the origin (or too many such steps) is handed to Check.
+// Each lane computes the wound function with Check's operations in Check's
+// order, so the batched verdicts and counts are Check's, whatever the batch.
 #pragma once
 
 #include <complex>
+#include <cstddef>
+#include <span>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -46,6 +56,7 @@
 #include "control/delay_line.h"
 #include "control/pid_channel.h"
 #include "solve/continuous_plant.h"
+#include "solve/objective_batch.h"
 #include "solve/sampled_data.h"
 
 namespace railstab {
@@ -77,6 +88,12 @@ struct ModeDamping {
 };
 ModeDamping SampledModeDamping(std::complex<double> z, double sample_time);
 
+// What CheckBatch did beyond the lanes (for tests and the bench).
+struct ScreenBatchStats {
+  std::size_t bisected_steps = 0;  // grid steps bisected as Check does
+  std::size_t scalar_checks = 0;   // candidates handed to Check whole
+};
+
 struct ScreenVerdict {
   bool decided = true;   // false: fall back to the exact eigenvalue check
   bool stable = false;
@@ -93,6 +110,12 @@ class StabilityScreen {
                   const ScreenRegion& region = {});
 
   ScreenVerdict Check(const PidGains& lateral, const PidGains& yaw) const;
+  // Check of (lateral[i], yaw[i]) into out[i] (same sizes), four candidates
+  // side by side (header); kAvx2 only where available. `stats`, if given,
+  // is set to what was done beyond the lanes.
+  void CheckBatch(std::span<const PidGains> lateral, std::span<const PidGains> yaw,
+                  std::span<ScreenVerdict> out, BatchIsa isa = BatchIsa::kAuto,
+                  ScreenBatchStats* stats = nullptr) const;
 
   int open_loop_unstable() const { return open_loop_unstable_; }  // outside the region
   const ScreenRegion& region() const { return region_; }
@@ -121,6 +144,11 @@ class StabilityScreen {
   Complex Pid(const Point& p, const PidGains& g, bool weighted) const;
   // shared: lat and yaw are equal (the cheaper form of the determinant).
   Complex Wound(const Point& p, const PidGains& lat, const PidGains& yaw, bool shared) const;
+  // The verdict from the quadrant steps of the closed contour.
+  ScreenVerdict FromSteps(int steps) const;
+  // CheckBatch's bisection of grid step i as Check would (the .cc).
+  bool BisectedSteps(std::size_t i, const PidGains& lat, const PidGains& yaw, bool shared,
+                     int& steps) const;
 
   Eigen::MatrixXcd phi_, g_new_, g_old_;
   Eigen::Matrix2d alloc_;
@@ -143,6 +171,9 @@ class StabilityScreen {
   Eigen::MatrixXcd r_new_, r_old_;    // n x 2: U^* G A
   std::vector<double> theta_;
   std::vector<Point> grid_;
+  // The grid as screen_kernel reads it: screen_kernel::kFields arrays of
+  // grid_.size() points each.
+  std::vector<double> soa_;
 };
 
 }  // namespace railstab
