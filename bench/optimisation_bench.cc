@@ -3,17 +3,20 @@
 //
 //   optimisation_bench overhead                       pagmo nsga2 vs own step
 //   optimisation_bench run MODE POP GEN THREADS       MODE = time | spectral
+//                                                     (or TIME_DOMAIN | SPECTRAL)
 //   optimisation_bench parts                          per-candidate costs
 //
 // e.g. `optimisation_bench run time 2000 100 2`. Prints wall time,
 // evaluations per second and per second per thread; the machine load is
 // printed alongside (figures are only comparable at similar load).
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <span>
 #include <string>
@@ -91,14 +94,24 @@ void Overhead() {
               n, n, Since(t) / reps);
 }
 
-void Run(const std::string& mode, int population, int generations, int threads) {
+// The objective mode named `mode`, case-insensitively: time or TIME_DOMAIN,
+// spectral or SPECTRAL.
+std::optional<railstab::ObjectiveMode> ParseMode(std::string mode) {
+  for (char& ch : mode) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (mode == "spectral") return railstab::ObjectiveMode::kSpectral;
+  if (mode == "time" || mode == "time_domain") return railstab::ObjectiveMode::kTimeDomain;
+  return std::nullopt;
+}
+
+void Run(railstab::ObjectiveMode objective_mode, int population, int generations, int threads) {
+  const std::string mode =
+      objective_mode == railstab::ObjectiveMode::kSpectral ? "spectral" : "time";
   railstab::OptimisationConfig c;
   c.case_config.controller = railstab::ControllerConfig{};  // 30 ms delay, IDEAL, 8 s at 1 kHz
   c.population = population;
   c.generations = generations;
   c.threads = threads;
-  c.objective_mode =
-      mode == "spectral" ? railstab::ObjectiveMode::kSpectral : railstab::ObjectiveMode::kTimeDomain;
+  c.objective_mode = objective_mode;
   std::printf("load before: %s\n", Load().c_str());
   const auto t = Clock::now();
   railstab::PidOptimisation o(c);
@@ -163,6 +176,45 @@ void Parts() {
         const auto k = e.Controller(x);
         return e.screen().Check(k.lateral, k.yaw_gains()).stable ? 1.0 : 0.0;
       });
+      {
+        // The same screen over chunks of 16, the lanes side by side.
+        std::vector<railstab::PidGains> lat, yaw;
+        for (const auto& x : xs) {
+          const auto k = e.Controller(x);
+          lat.push_back(k.lateral);
+          yaw.push_back(k.yaw_gains());
+        }
+        for (const auto isa : {railstab::BatchIsa::kPortable, railstab::BatchIsa::kAvx2}) {
+          if (!railstab::BatchIsaAvailable(isa)) continue;
+          std::vector<railstab::ScreenVerdict> v(xs.size());
+          railstab::ScreenBatchStats stats;
+          std::size_t handed = 0, bisected = 0;
+          const std::clock_t c0 = std::clock();
+          int reps = 0;
+          do {
+            for (std::size_t i = 0; i < xs.size(); i += 16) {
+              const std::size_t n = std::min<std::size_t>(16, xs.size() - i);
+              e.screen().CheckBatch(std::span<const railstab::PidGains>(lat.data() + i, n),
+                                    std::span<const railstab::PidGains>(yaw.data() + i, n),
+                                    std::span<railstab::ScreenVerdict>(v.data() + i, n), isa,
+                                    &stats);
+              handed += stats.scalar_checks;
+              bisected += stats.bisected_steps;
+            }
+            ++reps;
+          } while (std::clock() - c0 < CLOCKS_PER_SEC);
+          const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+          int stable = 0;
+          for (const auto& s : v) stable += s.stable ? 1 : 0;
+          const double per = reps * static_cast<double>(xs.size());
+          std::printf(
+              "  %-22s %9.1f us CPU/candidate (%d of %zu stable; %.2f grid steps bisected, "
+              "%.1f %% to Check)\n",
+              isa == railstab::BatchIsa::kAvx2 ? "screen batch, AVX2" : "screen batch, portable",
+              1e6 * cpu / per, stable, xs.size(), static_cast<double>(bisected) / per,
+              100.0 * static_cast<double>(handed) / per);
+        }
+      }
       time("exact eigenvalues", [&](const railstab::Decision& x) {
         return e.ExactlyStable(x) ? 1.0 : 0.0;
       });
@@ -225,8 +277,8 @@ int main(int argc, char** argv) {
     Overhead();
   } else if (what == "parts") {
     Parts();
-  } else if (what == "run" && argc == 6) {
-    Run(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
+  } else if (what == "run" && argc == 6 && ParseMode(argv[2])) {
+    Run(*ParseMode(argv[2]), std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
   } else {
     std::fprintf(stderr, "usage: %s overhead | parts | run time|spectral POP GEN THREADS\n", argv[0]);
     return 2;
