@@ -55,6 +55,7 @@ struct PidOptimisation::State {
   std::uint64_t exact_checks = 0, screen_fallbacks = 0, screen_errors_caught = 0;
   std::uint64_t reused = 0;
   bool exact_verified = false;
+  std::shared_ptr<BatchEvaluation> batches;  // null: the local pool
 
   explicit State(const OptimisationConfig& c) : config(c), evaluator(c) {
     threads = c.threads > 0 ? c.threads
@@ -120,10 +121,22 @@ struct PidOptimisation::State {
       }
     }
     std::vector<char> exact(xs.size(), 0);
+    if (batches) {
+      std::vector<Decision> x(todo.size());
+      std::vector<Evaluation> e(todo.size());
+      for (std::size_t k = 0; k < todo.size(); ++k) x[k] = xs[todo[k]];
+      batches->EvaluateAll(evaluator, x, e, control);
+      for (std::size_t k = 0; k < todo.size(); ++k) {
+        exact[todo[k]] = e[k].exact;
+        out[todo[k]] = Make(xs[todo[k]], e[k]);
+      }
+      for (const char c : exact) fallbacks += static_cast<std::uint64_t>(c);
+      return out;
+    }
     // Fixed chunks of the work list, one pool task each, evaluated together
     // (the time-domain objectives across SIMD lanes). Each candidate's
     // result depends on its decision alone, not on its chunk or thread.
-    constexpr std::size_t kChunk = 16;
+    constexpr std::size_t kChunk = kEvaluationChunk;
     ParallelFor((todo.size() + kChunk - 1) / kChunk, threads, [&](std::size_t chunk) {
       control.ThrowIfCancelled();
       const std::size_t first = chunk * kChunk;
@@ -318,6 +331,10 @@ PidOptimisation::PidOptimisation(const OptimisationConfig& config,
 
 PidOptimisation::~PidOptimisation() = default;
 PidOptimisation::PidOptimisation(PidOptimisation&&) noexcept = default;
+
+void PidOptimisation::SetBatchEvaluation(std::shared_ptr<BatchEvaluation> batches) {
+  s_->batches = std::move(batches);
+}
 
 bool PidOptimisation::Done() const { return s_->generation >= s_->config.generations; }
 int PidOptimisation::generation() const { return s_->generation; }

@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "core/run_control.h"
+#include "optimise/batch_evaluation.h"
 #include "optimise/candidate_evaluator.h"
 #include "optimise/optimisation_config.h"
 
@@ -162,6 +163,12 @@ class PidOptimisation {
   static PidOptimisation Resume(const OptimisationConfig& config, const Checkpoint& checkpoint,
                                 const OptimisationLimits& limits = {});
   FinalReport Result() const;
+
+  // Evaluates the candidates through `batches` from the next Step on
+  // (batch_evaluation.h: bit for bit the same evaluations, so the same
+  // result); null: the local pool. The exact re-verification of the front
+  // stays local.
+  void SetBatchEvaluation(std::shared_ptr<BatchEvaluation> batches);
 
   const std::array<double, 2>& reference_point() const;
   const std::vector<Individual>& population() const;
