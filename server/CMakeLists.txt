@@ -15,7 +15,9 @@ add_library(railstab_service STATIC
   service_host.cc
   status_mapping.cc
   stream_reactors.cc
-  token_auth.cc)
+  token_auth.cc
+  worker_fanout.cc
+  worker_service.cc)
 target_include_directories(railstab_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(railstab_service PUBLIC
   railstab_kinds railstab_runner railstab_grpc gRPC::grpc++ gRPC::grpc++_reflection

@@ -13,6 +13,7 @@
 #include "job_service.h"
 #include "kinds/job_kinds.h"
 #include "reflection_auth.h"
+#include "worker_service.h"
 
 namespace railstab::server {
 namespace {
@@ -60,6 +61,16 @@ void ServiceHost::Start() {
     metrics->ObserveCommit(batch, seconds);
   };
   hub_ = std::make_unique<jobs::EventHub>(*store_, hub_options);
+  if (!options_.fanout.target.empty()) {
+    FanoutOptions fanout = options_.fanout;
+    if (fanout.token.empty()) fanout.token = options_.token;
+    fanout_ = std::make_shared<WorkerFanout>(std::move(fanout));
+    options_.kinds.fanout = [fanout = fanout_](const v1::Optimisation& spec) {
+      return fanout->ForJob(spec);
+    };
+    spdlog::info("optimisation batches fan out to {} (round_robin, {} in flight per job)",
+                 options_.fanout.target, options_.fanout.in_flight);
+  }
   runner_ = std::make_unique<jobs::JobRunner>(*store_, *hub_, jobs::DefaultJobKinds(options_.kinds),
                                               options_.runner);
   const auto [interrupted, requeued] = runner_->Recover();
@@ -77,6 +88,8 @@ void ServiceHost::Start() {
     spdlog::warn("retention: {}", e.what());
   }
   service_ = std::make_unique<JobServiceImpl>(*store_, *hub_, *runner_, TokenAuth(options_.token));
+  worker_service_ =
+      std::make_unique<WorkerServiceImpl>(options_.runner.limits, TokenAuth(options_.token));
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -86,6 +99,7 @@ void ServiceHost::Start() {
   }
   builder.SetMaxReceiveMessageSize(kMaxMessageBytes);
   builder.RegisterService(service_.get());
+  builder.RegisterService(worker_service_.get());
   // Reflection needs the token too when auth is on (reflection_auth.h).
   if (auto interceptors = ReflectionAuthInterceptors(TokenAuth(options_.token));
       !interceptors.empty()) {

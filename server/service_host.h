@@ -21,6 +21,7 @@
 #include "metrics.h"
 #include "runner/job_runner.h"
 #include "runner/retention.h"
+#include "worker_fanout.h"
 
 namespace railstab::server {
 
@@ -35,9 +36,13 @@ struct ServerOptions {
   HttpOptions http;           // listen non-empty: the dashboard and /metrics
   jobs::RetentionPolicy retention;  // finished jobs pruned at start and periodically
   std::chrono::seconds prune_interval{600};
+  // --fanout: optimisation batches go to the WorkerService of these servers
+  // (worker_fanout.h); the token is set from `token` at Start.
+  FanoutOptions fanout;
 };
 
 class JobServiceImpl;
+class WorkerServiceImpl;
 
 class ServiceHost {
  public:
@@ -67,6 +72,8 @@ class ServiceHost {
   std::unique_ptr<jobs::EventHub> hub_;
   std::unique_ptr<jobs::JobRunner> runner_;
   std::unique_ptr<JobServiceImpl> service_;
+  std::unique_ptr<WorkerServiceImpl> worker_service_;
+  std::shared_ptr<WorkerFanout> fanout_;  // shared with the optimisation kind
   std::unique_ptr<HttpDashboard> dashboard_;
   std::unique_ptr<grpc::Server> server_;
   // Retention (options_.retention): prunes every prune_interval until Shutdown.

@@ -6,7 +6,7 @@ JobKindRegistry DefaultJobKinds(const KindOptions& options) {
   JobKindRegistry registry;
   registry.Add(MakeLinearSimulationJob());
   registry.Add(MakeLinearAnalysisJob());
-  registry.Add(MakeOptimisationJob());
+  registry.Add(MakeOptimisationJob(options));
   registry.Add(MakeVehicleSimulationJob());
   registry.Add(MakeVehicleAnalysisJob());
   registry.Add(MakeActuatorStudyJob());

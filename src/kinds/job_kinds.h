@@ -3,8 +3,10 @@
 // the results.
 #pragma once
 
+#include <functional>
 #include <memory>
 
+#include "optimise/batch_evaluation.h"
 #include "railstab/v1/spec.pb.h"
 #include "runner/job_kind.h"
 
@@ -14,11 +16,14 @@ namespace railstab::jobs {
 struct KindOptions {
   v1::HilRigs hil_rigs;        // --hil-rigs
   std::string emulator_path;   // railstab-actuator-emulator for EMULATOR rigs; empty: found next to the server
+  // --fanout: where an optimisation on `spec` evaluates its candidates
+  // (server/worker_fanout.h); empty: on this server's pool.
+  std::function<std::shared_ptr<BatchEvaluation>(const v1::Optimisation& spec)> fanout;
 };
 
 std::unique_ptr<JobKind> MakeLinearSimulationJob();
 std::unique_ptr<JobKind> MakeLinearAnalysisJob();
-std::unique_ptr<JobKind> MakeOptimisationJob();
+std::unique_ptr<JobKind> MakeOptimisationJob(const KindOptions& options = {});
 std::unique_ptr<JobKind> MakeVehicleSimulationJob();
 std::unique_ptr<JobKind> MakeVehicleAnalysisJob();
 std::unique_ptr<JobKind> MakeActuatorStudyJob();

@@ -69,6 +69,8 @@ void WriteResults(const PidOptimisation& run, const OptimisationConfig& config,
 
 class OptimisationJob final : public JobKind {
  public:
+  explicit OptimisationJob(KindOptions options) : options_(std::move(options)) {}
+
   std::string_view name() const override { return kOptimisation; }
 
   void Validate(const v1::JobSpec& spec, const ServiceLimits& limits) const override {
@@ -90,6 +92,14 @@ class OptimisationJob final : public JobKind {
       // Resumable from the start: a restart during generation 0 begins again.
       context.SaveCheckpoint(-1, run->Save().Serialise(), {});
     }
+    std::shared_ptr<BatchEvaluation> batches;
+    if (options_.fanout) {
+      batches = options_.fanout(spec.optimisation());
+      run->SetBatchEvaluation(batches);
+    }
+    auto log_fanout = [&] {
+      if (batches) context.Log("info", batches->description());
+    };
     try {
       while (!run->Done()) {
         const GenerationReport report = run->Step(context.control());
@@ -97,15 +107,22 @@ class OptimisationJob final : public JobKind {
                                GenerationEvents(report, config.generations));
       }
     } catch (const Cancelled&) {
+      log_fanout();
       if (run->generation() >= 0) WriteResults(*run, config, context);
       throw;
     }
+    log_fanout();
     WriteResults(*run, config, context);
   }
+
+ private:
+  const KindOptions options_;
 };
 
 }  // namespace
 
-std::unique_ptr<JobKind> MakeOptimisationJob() { return std::make_unique<OptimisationJob>(); }
+std::unique_ptr<JobKind> MakeOptimisationJob(const KindOptions& options) {
+  return std::make_unique<OptimisationJob>(options);
+}
 
 }  // namespace railstab::jobs

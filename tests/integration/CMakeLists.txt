@@ -16,6 +16,7 @@ add_executable(railstab_integration_tests
   service_interruption_test.cc
   service_actuator_test.cc
   service_admin_test.cc
+  service_fanout_test.cc
   hil_session_test.cc)
 target_link_libraries(railstab_integration_tests PRIVATE
   railstab_client railstab_hil GTest::gtest GTest::gtest_main gRPC::grpc++_reflection)
