@@ -12,6 +12,7 @@ JobKindRegistry DefaultJobKinds(const KindOptions& options) {
   registry.Add(MakeActuatorStudyJob());
   registry.Add(MakeDelayIdentificationJob());
   registry.Add(MakeHilSessionJob(options));
+  registry.Add(MakeSweepJob(options));
   return registry;
 }
 

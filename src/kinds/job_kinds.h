@@ -29,6 +29,8 @@ std::unique_ptr<JobKind> MakeVehicleAnalysisJob();
 std::unique_ptr<JobKind> MakeActuatorStudyJob();
 std::unique_ptr<JobKind> MakeDelayIdentificationJob();
 std::unique_ptr<JobKind> MakeHilSessionJob(const KindOptions& options);
+// The base spec (any kind above but hil_session) once per point.
+std::unique_ptr<JobKind> MakeSweepJob(const KindOptions& options);
 
 // Every kind above, for the server's runner.
 JobKindRegistry DefaultJobKinds(const KindOptions& options = {});

@@ -17,6 +17,7 @@ add_executable(railstab_integration_tests
   service_actuator_test.cc
   service_admin_test.cc
   service_fanout_test.cc
+  service_sweep_test.cc
   hil_session_test.cc)
 target_link_libraries(railstab_integration_tests PRIVATE
   railstab_client railstab_hil GTest::gtest GTest::gtest_main gRPC::grpc++_reflection)
