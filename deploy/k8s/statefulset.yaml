@@ -47,6 +47,9 @@ spec:
             - --retain-days=30
             - --max-jobs=1000
             - --log-level=info
+            # Optimisation batches go to every ready pod of the headless
+            # Service, this one included (docs/deploy.md, "Workers").
+            - --fanout=dns:///railstab-headless:50051
           ports:
             - name: grpc
               containerPort: 50051
