@@ -2,8 +2,8 @@
 // loopback, a coordinator fanning its optimisation batches out to two
 // workers. The result is the single server's bit for bit; a worker killed
 // (SIGKILL) mid-run has its batches re-sent and the job still succeeds with
-// the same result; the WorkerService refuses bad requests by field and
-// requires the token when auth is on.
+// the same result; a cancel stops the fan-out; the WorkerService refuses bad
+// requests by field and requires the token when auth is on.
 #include <limits>
 #include <regex>
 
@@ -162,6 +162,32 @@ TEST(ServiceFanout, AllWorkersGoneEvaluatesLocallyWithTheSameResult) {
   EXPECT_EQ(counts.remote, 0);
   EXPECT_GT(counts.local, 0);
   EXPECT_EQ(counts.resent, counts.local);  // one re-send per batch, then here
+}
+
+TEST(ServiceFanout, CancelStopsTheFanOutAndKeepsTheLastGeneration) {
+  ServerProcess w1(MakeTempDir("fanout-cancel-w1"));
+  ServerProcess coordinator(MakeTempDir("fanout-cancel-coordinator"),
+                            {"--workers", "1", "--fanout", "ipv4:" + w1.address()});
+  auto connection = coordinator.Connect();
+  const v1::Job job = SubmitJson(connection, kSpec);
+  std::vector<v1::JobEvent> events;
+  ASSERT_TRUE(WatchUntil(
+      connection, job.id(), [](const v1::JobEvent& e) { return e.has_progress(); }, 120s,
+      &events));
+  client::CancelJob(connection, job.id());
+  const auto rest = CollectEvents(connection, job.id(), events.back().sequence() + 1);
+  events.insert(events.end(), rest.begin(), rest.end());
+  ExpectCompleteHistory(events, 1, v1::CANCELLED);
+  const v1::Job done = client::GetJob(connection, job.id());
+  EXPECT_FALSE(done.summary().optimisation().complete());
+  EXPECT_LT(done.summary().optimisation().generations(), 10u);
+  // The worker still serves: nothing of the cancelled job holds it.
+  ServerProcess c2(MakeTempDir("fanout-cancel-c2"),
+                   {"--workers", "1", "--fanout", "ipv4:" + w1.address()});
+  auto c2_connection = c2.Connect();
+  const v1::Job small = SubmitJson(c2_connection, R"({"optimisation": {"case": {"duration": 1},
+      "population": 16, "generations": 1, "seed": 3}})");
+  ExpectCompleteHistory(CollectEvents(c2_connection, small.id()), 1, v1::SUCCEEDED);
 }
 
 std::unique_ptr<v1::WorkerService::Stub> WorkerStub(const ServerProcess& server) {
