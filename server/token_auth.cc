@@ -138,6 +138,11 @@ std::pair<std::string, std::vector<TokenEntry>> LoadTokenFile(const std::string&
 
 }  // namespace
 
+std::string FirstToken(const std::string& table) {
+  const auto entries = ParseTokenTable(table, "the token table");
+  return entries.empty() ? std::string() : entries.front().token;
+}
+
 std::string ReadTokenFile(const std::string& path) { return LoadTokenFile(path).second.front().token; }
 
 std::string ReadTokenTable(const std::string& path) { return LoadTokenFile(path).first; }

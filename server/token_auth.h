@@ -62,6 +62,9 @@ class TokenAuth {
   std::vector<TokenEntry> entries_;
 };
 
+// The first token of a table ("" for none): what this server presents
+// when it calls other servers (the workers of --fanout).
+std::string FirstToken(const std::string& table);
 // A client's token file: its first token (a server's table works too: the
 // first line's token).
 std::string ReadTokenFile(const std::string& path);

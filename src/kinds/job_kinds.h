@@ -3,8 +3,10 @@
 // the results.
 #pragma once
 
+#include <functional>
 #include <memory>
 
+#include "optimise/batch_evaluation.h"
 #include "railstab/v1/spec.pb.h"
 #include "runner/job_kind.h"
 
@@ -14,16 +16,21 @@ namespace railstab::jobs {
 struct KindOptions {
   v1::HilRigs hil_rigs;        // --hil-rigs
   std::string emulator_path;   // railstab-actuator-emulator for EMULATOR rigs; empty: found next to the server
+  // --fanout: where an optimisation on `spec` evaluates its candidates
+  // (server/worker_fanout.h); empty: on this server's pool.
+  std::function<std::shared_ptr<BatchEvaluation>(const v1::Optimisation& spec)> fanout;
 };
 
 std::unique_ptr<JobKind> MakeLinearSimulationJob();
 std::unique_ptr<JobKind> MakeLinearAnalysisJob();
-std::unique_ptr<JobKind> MakeOptimisationJob();
+std::unique_ptr<JobKind> MakeOptimisationJob(const KindOptions& options = {});
 std::unique_ptr<JobKind> MakeVehicleSimulationJob();
 std::unique_ptr<JobKind> MakeVehicleAnalysisJob();
 std::unique_ptr<JobKind> MakeActuatorStudyJob();
 std::unique_ptr<JobKind> MakeDelayIdentificationJob(const KindOptions& options);
 std::unique_ptr<JobKind> MakeHilSessionJob(const KindOptions& options);
+// The base spec (any kind above but hil_session) once per point.
+std::unique_ptr<JobKind> MakeSweepJob(const KindOptions& options);
 
 // Every kind above, for the server's runner.
 JobKindRegistry DefaultJobKinds(const KindOptions& options = {});
