@@ -93,7 +93,9 @@ class SweepJob final : public JobKind {
     children_.Add(MakeVehicleSimulationJob());
     children_.Add(MakeVehicleAnalysisJob());
     children_.Add(MakeActuatorStudyJob());
-    children_.Add(MakeDelayIdentificationJob());
+    // Without the rigs: a delay identification on a rig is real time on
+    // hardware, never a sweep's point (refused in Points).
+    children_.Add(MakeDelayIdentificationJob(KindOptions{}));
   }
 
   std::string_view name() const override { return kSweep; }
@@ -173,6 +175,11 @@ class SweepJob final : public JobKind {
       const std::string what = fmt::format("sweep point {}", i);
       v1::JobSpec child = ApplyOverrides(sweep.base(), points[i], what);
       child.set_name(fmt::format("{} [{}]", spec.name(), DescribePoint(points[i])));
+      if (child.has_hil_delay_identification() && !child.hil_delay_identification().rig().empty()) {
+        throw InvalidArgument(fmt::format("{} ({}): hil_delay_identification.rig: a delay identification on a rig "
+                                          "runs in real time on its hardware, not in a sweep",
+                                          what, DescribePoint(points[i])));
+      }
       try {
         children_.Find(child).Validate(child, limits);
       } catch (const InvalidArgument& e) {

@@ -125,6 +125,19 @@ TEST(ServiceAuth, HardwareRigNeedsTheHilScope) {
       << denied.second;
   EXPECT_EQ(outcome("ops-token", "bogie-rig-2").first, grpc::StatusCode::PERMISSION_DENIED);
   EXPECT_EQ(outcome("listed-token", "bogie-rig-1").first, grpc::StatusCode::PERMISSION_DENIED);
+  // A delay identification on a rig drives its hardware too.
+  {
+    auto connection = server.Connect("user-token");
+    try {
+      SubmitJson(connection, R"({"hil_delay_identification": {"rig": "bogie-rig-1"}})");
+      ADD_FAILURE() << "a delay identification on a hardware rig was accepted without the scope";
+    } catch (const client::RpcError& e) {
+      EXPECT_EQ(e.code, grpc::StatusCode::PERMISSION_DENIED) << e.what();
+      EXPECT_NE(std::string(e.what()).find("hil_delay_identification.rig 'bogie-rig-1' is a hardware rig"),
+                std::string::npos)
+          << e.what();
+    }
+  }
   EXPECT_EQ(jobs(), 0);
   EXPECT_EQ(outcome("ops-token", "bogie-rig-1").first, grpc::StatusCode::OK);
   EXPECT_EQ(outcome("listed-token", "bogie-rig-2").first, grpc::StatusCode::OK);
