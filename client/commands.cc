@@ -264,10 +264,10 @@ int FetchCommand(const ConnectionOptions& options, const std::string& job_id,
 }
 
 int ExportCommand(const ConnectionOptions& options, const std::string& job_id,
-                  const std::string& as, const std::filesystem::path& out) {
+                  const std::string& as, const std::string& rig, const std::filesystem::path& out) {
   Connection connection = Connection::Open(options);
   const v1::Job job = GetJob(connection, job_id, true);
-  const std::string json = jobs::ToJson(jobs::ExportDesign(job, as)) + "\n";
+  const std::string json = jobs::ToJson(jobs::ExportDesign(job, as, rig)) + "\n";
   if (out.empty()) {
     std::fputs(json.c_str(), stdout);
     return kExitOk;

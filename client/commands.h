@@ -50,9 +50,10 @@ int EmergencyStopCommand(const ConnectionOptions& connection, const std::string&
                          const std::string& reason, bool json);
 
 // `export`: a succeeded optimisation's selected design as a ready spec of
-// kind `as` (vehicle_simulation), JSON on stdout or in `out`.
+// kind `as` (vehicle_simulation, or hil_session on `rig`), JSON on stdout or
+// in `out`.
 int ExportCommand(const ConnectionOptions& connection, const std::string& job_id,
-                  const std::string& as, const std::filesystem::path& out);
+                  const std::string& as, const std::string& rig, const std::filesystem::path& out);
 
 // Maps an exception to a message on stderr and an exit code.
 int ReportError(std::exception_ptr error);

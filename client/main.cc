@@ -96,9 +96,11 @@ int main(int argc, char** argv) {
   std::string export_as;
   std::filesystem::path export_out;
   auto* export_cmd = app.add_subcommand(
-      "export", "a finished optimisation's selected design as a ready spec (--as vehicle_simulation)");
+      "export", "a finished optimisation's selected design as a ready spec (--as vehicle_simulation, or hil_session --rig ID)");
   export_cmd->add_option("id", job_id, "optimisation job id")->required();
-  export_cmd->add_option("--as", export_as, "kind of the spec: vehicle_simulation")->required();
+  export_cmd->add_option("--as", export_as, "kind of the spec: vehicle_simulation or hil_session")->required();
+  std::string export_rig;
+  export_cmd->add_option("--rig", export_rig, "hil_session: the rig (an id of the server's --hil-rigs)");
   export_cmd->add_option("--out", export_out, "write the spec here (default: stdout)");
   AddConnection(export_cmd, connection, true);
 
@@ -141,7 +143,7 @@ int main(int argc, char** argv) {
     if (*health_cmd) code = HealthCommand(connection, timeout_s, json);
     RunServiceCommands(*service_commands, connection, code);
     if (*estop_cmd) code = EmergencyStopCommand(connection, job_id, reason, json);
-    if (*export_cmd) code = ExportCommand(connection, job_id, export_as, export_out);
+    if (*export_cmd) code = ExportCommand(connection, job_id, export_as, export_rig, export_out);
   } catch (...) {
     code = ReportError(std::current_exception());
   }

@@ -66,10 +66,49 @@ v1::VehicleSimulation ToVehicle(const v1::Optimisation& o, const v1::SelectedGai
   return v;
 }
 
+// The session in the paper's topology, from the vehicle spec of the design.
+v1::HilSession ToHilSession(const v1::Optimisation& o, const v1::VehicleSimulation& v, std::string_view rig) {
+  v1::HilSession h;
+  h.set_rig(std::string(rig));
+  h.set_plant(v1::HilSession::VEHICLE);
+  h.set_preset(v.preset());
+  if (v.has_speed()) h.set_speed(v.speed());
+  *h.mutable_track() = v.track();
+  h.set_duration(11);
+  h.set_settle_time(2);
+  h.set_ramp_in(2);
+  h.set_ramp_out(2);
+  v1::VehicleController k = v.controller();
+  const double delay = k.has_delay() ? k.delay() : 0.03;
+  k.clear_delay();
+  k.clear_sample_time();
+  if (!(k.has_derivative_filter_time() && k.derivative_filter_time() > 0)) k.set_location(v1::ADAPTER);
+  *h.mutable_controller() = k;
+  const double P = o.case_().has_sample_time() ? o.case_().sample_time() : 0.001;
+  h.set_model_step(P);
+  h.set_exchange_period(P);
+  int adapter_channel = 0;
+  for (const auto position : {v1::HilSession::Channel::B1_FRONT, v1::HilSession::Channel::B2_FRONT}) {
+    auto* ch = h.add_channels();
+    ch->set_position(position);
+    ch->set_mode(v1::HilSession::Channel::HARDWARE);
+    ch->set_adapter_channel(static_cast<std::uint32_t>(adapter_channel++));
+    ch->set_inner_loop(v1::DIRECT);
+    ch->set_gain(10);
+  }
+  for (const auto position : {v1::HilSession::Channel::B1_REAR, v1::HilSession::Channel::B2_REAR}) {
+    auto* ch = h.add_channels();
+    ch->set_position(position);
+    ch->set_mode(v1::HilSession::Channel::IDEAL_DELAYED);
+    ch->set_delay(delay);
+  }
+  return h;
+}
+
 }  // namespace
 
-v1::JobSpec ExportDesign(const v1::Job& job, std::string_view as) {
-  if (as != "vehicle_simulation") {
+v1::JobSpec ExportDesign(const v1::Job& job, std::string_view as, std::string_view rig) {
+  if (as != "vehicle_simulation" && as != "hil_session") {
     throw InvalidArgument(fmt::format("--as must be one of: {}; got \"{}\"", kExportKinds, as));
   }
   if (job.kind() != "optimisation" || !job.spec().has_optimisation()) {
@@ -89,9 +128,19 @@ v1::JobSpec ExportDesign(const v1::Job& job, std::string_view as) {
   }
   const v1::SelectedGains& g = summary.selected();
   v1::JobSpec spec;
+  const v1::VehicleSimulation vehicle = ToVehicle(job.spec().optimisation(), g);
+  if (as == "hil_session") {
+    if (rig.empty()) {
+      throw InvalidArgument("--as hil_session needs --rig ID: a rig of the server's --hil-rigs (docs/hil.md, \"Rigs\")");
+    }
+    spec.set_name(fmt::format("HIL verification of {} on rig {}: kp {:.6g}, ki {:.6g}, kd {:.6g}", job.id(), rig,
+                              g.kp(), g.ki(), g.kd()));
+    *spec.mutable_hil_session() = ToHilSession(job.spec().optimisation(), vehicle, rig);
+    return spec;
+  }
   spec.set_name(fmt::format("verification of {} on the vehicle: kp {:.6g}, ki {:.6g}, kd {:.6g}",
                             job.id(), g.kp(), g.ki(), g.kd()));
-  *spec.mutable_vehicle_simulation() = ToVehicle(job.spec().optimisation(), g);
+  *spec.mutable_vehicle_simulation() = vehicle;
   return spec;
 }
 

@@ -56,10 +56,13 @@ TEST(ServiceExport, SelectedDesignRunsOnTheVehicleAsExported) {
   EXPECT_NE(refused.err.find("only an optimisation's selected design can be exported"),
             std::string::npos)
       << refused.err;
-  const CliResult wrong_kind =
-      RunCli({"export", id, "--as", "hil_session", "--server", server.address()});
+  const CliResult wrong_kind = RunCli({"export", id, "--as", "sweep", "--server", server.address()});
   EXPECT_EQ(wrong_kind.exit_code, 2);
-  EXPECT_NE(wrong_kind.err.find("--as must be one of: vehicle_simulation"), std::string::npos);
+  EXPECT_NE(wrong_kind.err.find("--as must be one of: vehicle_simulation, hil_session"), std::string::npos)
+      << wrong_kind.err;
+  const CliResult no_rig = RunCli({"export", id, "--as", "hil_session", "--server", server.address()});
+  EXPECT_EQ(no_rig.exit_code, 2);
+  EXPECT_NE(no_rig.err.find("--as hil_session needs --rig ID"), std::string::npos) << no_rig.err;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "adapter/design_export.h"
+#include "adapter/hil_conversion.h"
 #include "adapter/spec_json.h"
 #include "adapter/vehicle_conversion.h"
 #include "core/errors.h"
@@ -60,6 +61,39 @@ TEST(DesignExport, VehicleSpecCarriesTheDesignAndTheCase) {
   }
 }
 
+// As a hil_session: the paper's topology on the named rig, accepted by the
+// session kind against that rig's profile; the PID in the adapter unless
+// the case has a derivative filter, which the adapter's PID has not.
+TEST(DesignExport, HilSessionInThePapersTopologyOnTheRig) {
+  v1::HilRigs rigs;
+  auto* rig = rigs.add_rigs();
+  rig->set_id("bogie-rig-1");
+  rig->set_kind(v1::HilRig::EMULATOR);
+  for (const bool filtered : {true, false}) {
+    v1::Job job = FinishedOptimisation(true);
+    if (!filtered)
+      job.mutable_spec()->mutable_optimisation()->mutable_case_()->mutable_controller()->clear_derivative_filter_time();
+    const v1::JobSpec spec = ExportDesign(job, "hil_session", "bogie-rig-1");
+    ASSERT_TRUE(spec.has_hil_session());
+    const v1::HilSession& h = spec.hil_session();
+    HilSessionJobConfig config = ValidatedHilSession("hil_session", h, ServiceLimits{});
+    ASSERT_NE(ApplyRig("hil_session", rigs, h, config), nullptr);
+    const hil::SessionConfig& c = config.session;
+    EXPECT_EQ(c.plant, hil::SessionPlant::kVehicle);
+    EXPECT_EQ(c.pid_in_adapter(), !filtered);
+    ASSERT_TRUE(c.controller.has_value());
+    EXPECT_EQ(c.controller->lateral.kd, 99);
+    EXPECT_EQ(c.controller->yaw_gains().kp, 7);
+    EXPECT_EQ(c.controller->delay, 0);
+    EXPECT_EQ(c.channels[0].mode, hil::ChannelMode::kHardware);
+    EXPECT_EQ(c.channels[2].mode, hil::ChannelMode::kHardware);
+    EXPECT_EQ(c.channels[2].adapter_channel, 1);
+    EXPECT_EQ(c.channels[1].mode, hil::ChannelMode::kIdealDelayed);
+    EXPECT_DOUBLE_EQ(c.channels[3].delay, 0.025);  // the case's loop delay
+    EXPECT_EQ(c.period(), 0.001);
+  }
+}
+
 TEST(DesignExport, RefusesWhatHasNoDesignSayingWhy) {
   auto message = [](const v1::Job& job, std::string_view as) {
     try {
@@ -70,8 +104,9 @@ TEST(DesignExport, RefusesWhatHasNoDesignSayingWhy) {
     return std::string();
   };
   v1::Job job = FinishedOptimisation(false);
-  EXPECT_NE(message(job, "hil_session").find("--as must be one of: vehicle_simulation"),
+  EXPECT_NE(message(job, "sweep").find("--as must be one of: vehicle_simulation, hil_session"),
             std::string::npos);
+  EXPECT_NE(message(job, "hil_session").find("--as hil_session needs --rig ID"), std::string::npos);
   job.set_state(v1::CANCELLED);
   EXPECT_NE(message(job, "vehicle_simulation").find("CANCELLED, not SUCCEEDED"),
             std::string::npos);
