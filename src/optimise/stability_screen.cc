@@ -44,6 +44,23 @@ double RelativeChange(Complex a, Complex b) {
 constexpr double kThetaMin = 1e-9;  // rad, first point after z = 1
 constexpr int kMaxDepth = 24;
 
+// Bisects the contour between (ta, ga) and (tb, gb) until every step turns
+// by less than 60 degrees, appending each step's end to `path`; false past
+// kMaxDepth halvings. `wound(t)` is the wound function at t. Check and
+// BisectedSteps share it, so the batched screen bisects exactly as Check.
+template <class WoundAt>
+bool Refine(const WoundAt& wound, double ta, Complex ga, double tb, Complex gb, std::vector<Complex>& path,
+            int depth = 0) {
+  if (SmallTurn(ga, gb)) {
+    path.push_back(gb);
+    return true;
+  }
+  if (depth >= kMaxDepth) return false;
+  const double tm = 0.5 * (ta + tb);
+  const Complex gm = wound(tm);
+  return Refine(wound, ta, ga, tm, gm, path, depth + 1) && Refine(wound, tm, gm, tb, gb, path, depth + 1);
+}
+
 double SpiralRate(double zeta) { return zeta / std::sqrt(1 - zeta * zeta); }
 
 }  // namespace
@@ -324,23 +341,7 @@ ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) c
   thread_local std::vector<Complex> path;
   path.clear();
   bool ok = true;
-  // Bisects (ta, tb) until every step turns by less than 60 degrees.
-  auto refine = [&](auto&& self, double ta, Complex ga, double tb, Complex gb,
-                    int depth) -> void {
-    if (!ok) return;
-    if (SmallTurn(ga, gb)) {
-      path.push_back(gb);
-      return;
-    }
-    if (depth >= kMaxDepth) {
-      ok = false;
-      return;
-    }
-    const double tm = 0.5 * (ta + tb);
-    const Complex gm = Wound(Evaluate(tm), lat, yaw, shared);
-    self(self, ta, ga, tm, gm, depth + 1);
-    self(self, tm, gm, tb, gb, depth + 1);
-  };
+  const auto wound = [&](double t) { return Wound(Evaluate(t), lat, yaw, shared); };
   // At theta = 0 the contour is on the real axis and the wound function is
   // real. At z = 1 (radius 1): with IDEAL actuators it is evaluated there
   // directly (w = 0); with INERTIAL ones M has a double zero at z = 1, so
@@ -351,7 +352,7 @@ ScreenVerdict StabilityScreen::Check(const PidGains& lat, const PidGains& yaw) c
   path.push_back(prev);
   for (std::size_t i = 1; i < grid_.size() && ok; ++i) {
     const Complex g = Wound(grid_[i], lat, yaw, shared);
-    refine(refine, theta_[i - 1], prev, theta_[i], g, 0);
+    ok = Refine(wound, theta_[i - 1], prev, theta_[i], g, path);
     prev = g;
   }
   if (!ok) {
@@ -396,24 +397,8 @@ bool StabilityScreen::BisectedSteps(std::size_t i, const PidGains& lat, const Pi
                                            : Complex(Wound(grid_[0], lat, yaw, shared).real());
   const Complex gb = Wound(grid_[i], lat, yaw, shared);
   path.push_back(ga);
-  bool ok = true;
-  auto refine = [&](auto&& self, double ta, Complex a, double tb, Complex b, int depth) -> void {
-    if (!ok) return;
-    if (SmallTurn(a, b)) {
-      path.push_back(b);
-      return;
-    }
-    if (depth >= kMaxDepth) {
-      ok = false;
-      return;
-    }
-    const double tm = 0.5 * (ta + tb);
-    const Complex gm = Wound(Evaluate(tm), lat, yaw, shared);
-    self(self, ta, a, tm, gm, depth + 1);
-    self(self, tm, gm, tb, b, depth + 1);
-  };
-  refine(refine, theta_[i - 1], ga, theta_[i], gb, 0);
-  if (!ok) return false;
+  const auto wound = [&](double t) { return Wound(Evaluate(t), lat, yaw, shared); };
+  if (!Refine(wound, theta_[i - 1], ga, theta_[i], gb, path)) return false;
   for (std::size_t j = 1; j < path.size(); ++j) {
     const int a = Quadrant(path[j - 1]), b = Quadrant(path[j]);
     const int ma = Quadrant(std::conj(path[j])), mb = Quadrant(std::conj(path[j - 1]));
