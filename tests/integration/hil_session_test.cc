@@ -142,6 +142,19 @@ class HilSessionTest : public ::testing::Test {
   std::vector<hil::CycleRecord> Records(const std::string& id, std::size_t* partial = nullptr) const {
     return hil::ReadCycleRecords((JobDir(id) / "cycles.bin").string(), partial);
   }
+  // The message of a spec the server refuses at submission with
+  // INVALID_ARGUMENT (a failure if it is accepted).
+  std::string Refused(const std::string& spec) {
+    auto connection = server_->Connect();
+    try {
+      SubmitJson(connection, spec);
+    } catch (const client::RpcError& e) {
+      EXPECT_EQ(e.code, grpc::StatusCode::INVALID_ARGUMENT) << e.what();
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "accepted: " << spec;
+    return std::string();
+  }
   // Runs a spec to its end; the terminal state and message.
   v1::JobState Run(const std::string& spec, std::string* id, std::string* message = nullptr,
                    std::vector<v1::JobEvent>* events = nullptr) {
@@ -353,27 +366,16 @@ TEST_F(HilSessionTest, DelayIdentificationOnTheEmulatorFindsTheLinksDelay) {
 // amplitude over half its force limit.
 TEST_F(HilSessionTest, DelayIdentificationOnARigRefusesTheRigsOwnFields) {
   StartServer();
-  auto connection = server_->Connect();
-  auto refused = [&](const std::string& spec) {
-    try {
-      SubmitJson(connection, spec);
-    } catch (const client::RpcError& e) {
-      EXPECT_EQ(e.code, grpc::StatusCode::INVALID_ARGUMENT) << e.what();
-      return std::string(e.what());
-    }
-    ADD_FAILURE() << "accepted: " << spec;
-    return std::string();
-  };
-  EXPECT_NE(refused(R"({"hil_delay_identification": {"rig": "emu", "transport_delay": 0.03}})")
+  EXPECT_NE(Refused(R"({"hil_delay_identification": {"rig": "emu", "transport_delay": 0.03}})")
                 .find("hil_delay_identification.transport_delay is the rig's own"),
             std::string::npos);
-  EXPECT_NE(refused(R"({"hil_delay_identification": {"rig": "emu", "amplitude": 2000}})")
+  EXPECT_NE(Refused(R"({"hil_delay_identification": {"rig": "emu", "amplitude": 2000}})")
                 .find("hil_delay_identification.amplitude must be at most half the rig's force_max (1500 N)"),
             std::string::npos);
-  EXPECT_NE(refused(R"({"hil_delay_identification": {"rig": "nope"}})")
+  EXPECT_NE(Refused(R"({"hil_delay_identification": {"rig": "nope"}})")
                 .find("hil_delay_identification.rig 'nope' is not a rig of this server"),
             std::string::npos);
-  EXPECT_NE(refused(R"({"hil_delay_identification": {"adapter_channel": 1}})").find("give hil_delay_identification.rig"),
+  EXPECT_NE(Refused(R"({"hil_delay_identification": {"adapter_channel": 1}})").find("give hil_delay_identification.rig"),
             std::string::npos);
 }
 
@@ -674,46 +676,36 @@ TEST_F(HilSessionTest, KilledServerLeavesTheJobInterruptedAndTheEmulatorSafe) {
 TEST_F(HilSessionTest, BadSessionSpecsAreRefusedNamingTheField) {
   StartServer();
   auto connection = server_->Connect();
-  auto refused = [&](const std::string& spec) {
-    try {
-      SubmitJson(connection, spec);
-    } catch (const client::RpcError& e) {
-      EXPECT_EQ(e.code, grpc::StatusCode::INVALID_ARGUMENT) << e.what();
-      return std::string(e.what());
-    }
-    ADD_FAILURE() << "accepted: " << spec;
-    return std::string();
-  };
-  EXPECT_NE(refused(Session("nope", 5, "")).find("hil_session.rig 'nope' is not a rig of this server"),
+  EXPECT_NE(Refused(Session("nope", 5, "")).find("hil_session.rig 'nope' is not a rig of this server"),
             std::string::npos);
-  EXPECT_NE(refused(Session("emu", 5, R"(, "limits": {"force_max": 5000})"))
+  EXPECT_NE(Refused(Session("emu", 5, R"(, "limits": {"force_max": 5000})"))
                 .find("hil_session.limits.force_max 5000 N exceeds the rig's 3000 N"),
             std::string::npos);
-  EXPECT_NE(refused(Session("emu", 5, R"(, "solver": "CVODE")")).find("hil_session.solver must be fixed-step"),
+  EXPECT_NE(Refused(Session("emu", 5, R"(, "solver": "CVODE")")).find("hil_session.solver must be fixed-step"),
             std::string::npos);
   const std::string twice = R"({"hil_session": {"rig": "emu", "channels": [
       {"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
       {"position": "B1_FRONT", "mode": "IDEAL_DELAYED", "delay": 0.03}]}})";
-  EXPECT_NE(refused(twice).find("hil_session.channels[1].position B1_FRONT is mapped twice"), std::string::npos);
+  EXPECT_NE(Refused(twice).find("hil_session.channels[1].position B1_FRONT is mapped twice"), std::string::npos);
   // COUNT_ONLY: refused on a UDP rig, accepted on an emulator rig.
-  EXPECT_NE(refused(Session("bogie-rig-1", 5, "", R"("overruns": {"policy": "COUNT_ONLY"})"))
+  EXPECT_NE(Refused(Session("bogie-rig-1", 5, "", R"("overruns": {"policy": "COUNT_ONLY"})"))
                 .find("hil_session.overruns.policy COUNT_ONLY is for benchmarks and emulator rigs"),
             std::string::npos);
   EXPECT_FALSE(SubmitJson(connection, Session("emu", 0.5, "", R"("overruns": {"policy": "COUNT_ONLY"})")).id().empty());
   const std::string channel_twice = R"({"hil_session": {"rig": "emu", "channels": [
       {"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
       {"position": "B1_REAR", "mode": "HARDWARE", "adapter_channel": 0}]}})";
-  EXPECT_NE(refused(channel_twice).find("adapter_channel 0 is mapped twice"), std::string::npos);
+  EXPECT_NE(Refused(channel_twice).find("adapter_channel 0 is mapped twice"), std::string::npos);
   // The adapter's PID has no derivative filter, and needs a rig.
   const std::string filtered = R"({"hil_session": {"rig": "emu", "controller": {"location": "ADAPTER",
       "lateral": {"kp": 1}, "derivative_filter_time": 0.005},
       "channels": [{"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0}]}})";
-  EXPECT_NE(refused(filtered).find("hil_session.controller.derivative_filter_time must be 0 with "
+  EXPECT_NE(Refused(filtered).find("hil_session.controller.derivative_filter_time must be 0 with "
                                    "controller.location ADAPTER"),
             std::string::npos);
   const std::string no_rig = R"({"hil_session": {"controller": {"location": "ADAPTER", "lateral": {"kp": 1}},
       "channels": [{"position": "B1_FRONT", "mode": "IDEAL_DELAYED", "delay": 0.03}]}})";
-  EXPECT_NE(refused(no_rig).find("hil_session.rig is required with controller.location ADAPTER"), std::string::npos);
+  EXPECT_NE(Refused(no_rig).find("hil_session.rig is required with controller.location ADAPTER"), std::string::npos);
 }
 
 }  // namespace
