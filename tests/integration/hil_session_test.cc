@@ -155,6 +155,17 @@ class HilSessionTest : public ::testing::Test {
     ADD_FAILURE() << "accepted: " << spec;
     return std::string();
   }
+  // The summary of the offline linear_simulation the lockstep sessions
+  // equal: the paper bogie at 100 m/s, track seed 3, 4 s, the Table 1
+  // gains, a 30 ms loop delay.
+  google::protobuf::Struct OfflineWith30ms() {
+    const std::string offline = R"({"name": "offline, 30 ms", "linear_simulation": {"bogie": {"preset": "paper"},
+        "speed": 100, "duration": 4, "sample_time": 0.001, "track": {"seed": 3},
+        "controller": {"lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}, "delay": 0.03}}})";
+    std::string id, message;
+    EXPECT_EQ(Run(offline, &id, &message), v1::SUCCEEDED) << message;
+    return ReadJson(JobDir(id) / "summary.json");
+  }
   // Runs a spec to its end; the terminal state and message.
   v1::JobState Run(const std::string& spec, std::string* id, std::string* message = nullptr,
                    std::vector<v1::JobEvent>* events = nullptr) {
@@ -181,14 +192,10 @@ TEST_F(HilSessionTest, LockstepSessionEqualsTheOfflineRunWithTheSameDelay) {
       "controller": {"lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}},
       "channels": [{"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
                    {"position": "B1_REAR", "mode": "HARDWARE", "adapter_channel": 1}]}})";
-  const std::string offline = R"({"name": "T3 offline", "linear_simulation": {"bogie": {"preset": "paper"},
-      "speed": 100, "duration": 4, "sample_time": 0.001, "track": {"seed": 3},
-      "controller": {"lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}, "delay": 0.03}}})";
-  std::string hil_id, offline_id, message;
+  std::string hil_id, message;
   ASSERT_EQ(Run(session, &hil_id, &message), v1::SUCCEEDED) << message;
-  ASSERT_EQ(Run(offline, &offline_id, &message), v1::SUCCEEDED) << message;
+  const auto b = OfflineWith30ms();
   const auto a = ReadJson(JobDir(hil_id) / "summary.json");
-  const auto b = ReadJson(JobDir(offline_id) / "summary.json");
   EXPECT_GT(Number(b, "y_s"), 1e-4);  // not a trivially quiet case
   EXPECT_NEAR(Number(a, "y_s"), Number(b, "y_s"), 1e-9 * Number(b, "y_s"));
   EXPECT_NEAR(Number(a, "phi_s"), Number(b, "phi_s"), 1e-9 * Number(b, "phi_s"));
@@ -221,14 +228,10 @@ TEST_F(HilSessionTest, AdapterPidInLockstepEqualsTheOfflineRunWithTheSameDelay) 
       "controller": {"location": "ADAPTER", "lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}},
       "channels": [{"position": "B1_FRONT", "mode": "HARDWARE", "adapter_channel": 0},
                    {"position": "B1_REAR", "mode": "IDEAL_DELAYED", "delay": 0}]}})";
-  const std::string offline = R"({"name": "offline", "linear_simulation": {"bogie": {"preset": "paper"},
-      "speed": 100, "duration": 4, "sample_time": 0.001, "track": {"seed": 3},
-      "controller": {"lateral": {"kp": 188.627, "ki": 42.933, "kd": 0.730}, "delay": 0.03}}})";
-  std::string hil_id, offline_id, message;
+  std::string hil_id, message;
   ASSERT_EQ(Run(session, &hil_id, &message), v1::SUCCEEDED) << message;
-  ASSERT_EQ(Run(offline, &offline_id, &message), v1::SUCCEEDED) << message;
+  const auto b = OfflineWith30ms();
   const auto a = ReadJson(JobDir(hil_id) / "summary.json");
-  const auto b = ReadJson(JobDir(offline_id) / "summary.json");
   EXPECT_GT(Number(b, "y_s"), 1e-4);
   EXPECT_NEAR(Number(a, "y_s"), Number(b, "y_s"), 1e-9 * Number(b, "y_s"));
   EXPECT_NEAR(Number(a, "phi_s"), Number(b, "phi_s"), 1e-9 * Number(b, "phi_s"));
