@@ -1,7 +1,10 @@
 #include "worker_service.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <sstream>
 #include <thread>
 
 #include <fmt/format.h>
@@ -9,6 +12,7 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include "adapter/spec_conversion.h"
+#include "core/errors.h"
 #include "optimise/batch_evaluation.h"
 #include "optimise/parallel_for.h"
 #include "status_mapping.h"
@@ -27,7 +31,107 @@ std::string DeterministicBytes(const v1::Optimisation& spec) {
   return bytes;
 }
 
+jobs::KindOptions PointKindOptions(const jobs::KindOptions& kinds) {
+  jobs::KindOptions options;
+  options.emulator_path = kinds.emulator_path;  // no rigs, no fan-out
+  return options;
+}
+
+// A point's run on this worker: progress, log lines and result files go
+// to the call as they come (one Write at a time), the summary is kept.
+class PointRunContext final : public jobs::JobContext {
+ public:
+  PointRunContext(grpc::ServerWriter<v1::RunPointReply>& writer, std::atomic<bool>& cancel)
+      : writer_(writer), cancel_(cancel) {
+    control_.cancel = &cancel_;
+    control_.on_progress = [this](double fraction) {
+      std::lock_guard lock(mutex_);
+      // At most about a hundred progress replies per point.
+      if (fraction < 1 && fraction - last_progress_ < 0.01) return;
+      last_progress_ = fraction;
+      v1::RunPointReply reply;
+      reply.set_progress(fraction);
+      WriteLocked(reply);
+    };
+  }
+
+  const RunControl& control() const override { return control_; }
+  void Log(std::string_view level, std::string_view text) override {
+    v1::RunPointReply reply;
+    reply.mutable_log()->set_level(std::string(level));
+    reply.mutable_log()->set_text(std::string(text));
+    std::lock_guard lock(mutex_);
+    WriteLocked(reply);
+  }
+  void StreamTimeSeries(const TimeSeries&, std::size_t) override {}  // only the files
+  void StreamParetoFront(const v1::ParetoFront&) override {}
+  void WriteResultFile(std::string_view name, const jobs::FileWriter& write) override {
+    std::ostringstream out(std::ios::binary);
+    write(out);
+    const std::string bytes = std::move(out).str();
+    std::lock_guard lock(mutex_);
+    std::size_t at = 0;
+    do {
+      const std::size_t count = std::min(kPointChunkBytes, bytes.size() - at);
+      v1::RunPointReply reply;
+      reply.mutable_file()->set_name(std::string(name));
+      reply.mutable_file()->set_first(at == 0);
+      reply.mutable_file()->set_data(bytes.substr(at, count));
+      WriteLocked(reply);
+      at += count;
+    } while (at < bytes.size());
+  }
+  void SetSummary(const v1::Summary& summary) override { summary_ = summary; }
+
+  const std::optional<v1::Summary>& summary() const { return summary_; }
+  void Send(const v1::RunPointReply& reply) {
+    std::lock_guard lock(mutex_);
+    WriteLocked(reply);
+  }
+  bool broken() const {
+    std::lock_guard lock(mutex_);
+    return broken_;
+  }
+
+ private:
+  // A stream the caller left: the run is cancelled.
+  void WriteLocked(const v1::RunPointReply& reply) {
+    if (broken_) return;
+    if (!writer_.Write(reply)) {
+      broken_ = true;
+      cancel_ = true;
+    }
+  }
+
+  grpc::ServerWriter<v1::RunPointReply>& writer_;
+  std::atomic<bool>& cancel_;
+  RunControl control_;
+  mutable std::mutex mutex_;
+  double last_progress_ = -1;
+  bool broken_ = false;
+  std::optional<v1::Summary> summary_;
+};
+
 }  // namespace
+
+grpc::Status CheckPointKind(const v1::JobSpec& spec) {
+  const std::string kind = jobs::KindName(spec);
+  if (kind.empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "spec: names no job kind"};
+  if (kind == "sweep") {
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "spec.sweep: a sweep is not a point (its points run on the workers one by one)"};
+  }
+  if (kind == "hil_session") {
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "spec.hil_session: a hil_session runs on a rig in real time, not as a point"};
+  }
+  if (spec.has_hil_delay_identification() && !spec.hil_delay_identification().rig().empty()) {
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "spec.hil_delay_identification.rig: a delay identification on a rig runs in real time "
+            "on its hardware, not as a point"};
+  }
+  return grpc::Status::OK;
+}
 
 grpc::Status CheckWorkerRequest(const v1::EvaluateBatchRequest& request, int variables) {
   const int n = request.decisions_size();
@@ -52,8 +156,10 @@ grpc::Status CheckWorkerRequest(const v1::EvaluateBatchRequest& request, int var
   return grpc::Status::OK;
 }
 
-WorkerServiceImpl::WorkerServiceImpl(ServiceLimits limits, TokenAuth auth)
-    : limits_(limits), auth_(std::move(auth)) {}
+WorkerServiceImpl::WorkerServiceImpl(ServiceLimits limits, TokenAuth auth,
+                                     const jobs::KindOptions& kinds)
+    : limits_(limits), auth_(std::move(auth)),
+      point_kinds_(jobs::DefaultJobKinds(PointKindOptions(kinds))) {}
 
 std::uint64_t WorkerServiceImpl::batches() const {
   std::lock_guard lock(mutex_);
@@ -154,6 +260,75 @@ grpc::Status WorkerServiceImpl::EvaluateBatch(grpc::ServerContext* context,
   std::lock_guard lock(mutex_);
   ++batches_;
   return grpc::Status::OK;
+}
+
+grpc::Status WorkerServiceImpl::RunPoint(grpc::ServerContext* context,
+                                         const v1::RunPointRequest* request,
+                                         grpc::ServerWriter<v1::RunPointReply>* writer) {
+  if (grpc::Status status = auth_.CheckMetadata(context->client_metadata()); !status.ok()) {
+    return status;
+  }
+  if (!request->has_spec()) return {grpc::StatusCode::INVALID_ARGUMENT, "spec: required"};
+  const v1::JobSpec& spec = request->spec();
+  if (grpc::Status status = CheckPointKind(spec); !status.ok()) return status;
+  const jobs::JobKind* kind = nullptr;
+  if (grpc::Status status = StatusOf([&] {
+        kind = &point_kinds_.Find(spec);
+        kind->Validate(spec, limits_);
+      });
+      !status.ok()) {
+    return status;
+  }
+  std::atomic<bool> cancel{false};
+  // The caller's cancel (or a connection gone) cancels the run.
+  std::mutex watch_mutex;
+  std::condition_variable watch_wake;
+  bool finished = false;
+  std::thread watch([&] {
+    std::unique_lock lock(watch_mutex);
+    while (!watch_wake.wait_for(lock, std::chrono::milliseconds(10), [&] { return finished; })) {
+      if (context->IsCancelled()) cancel = true;
+    }
+  });
+  PointRunContext point(*writer, cancel);
+  std::string error;
+  bool cancelled = false;
+  {
+    v1::RunPointReply started;
+    started.set_progress(0);
+    point.Send(started);  // the point runs: the coordinator sees where
+  }
+  try {
+    kind->Run(spec, limits_, point);
+  } catch (const Cancelled&) {
+    cancelled = true;
+  } catch (const std::exception& e) {
+    error = e.what();
+  } catch (...) {
+    error = "unknown error";
+  }
+  {
+    std::lock_guard lock(watch_mutex);
+    finished = true;
+  }
+  watch_wake.notify_all();
+  watch.join();
+  if (cancelled || cancel || point.broken()) {
+    return {grpc::StatusCode::CANCELLED, "the point's run was cancelled"};
+  }
+  v1::RunPointReply end;
+  if (point.summary()) *end.mutable_end()->mutable_summary() = *point.summary();
+  end.mutable_end()->set_error(error);
+  point.Send(end);
+  if (point.broken()) return {grpc::StatusCode::CANCELLED, "the caller left"};
+  std::lock_guard lock(mutex_);
+  ++points_;
+  return grpc::Status::OK;
+}
+
+std::uint64_t WorkerServiceImpl::points() const {
+  std::lock_guard lock(mutex_);
+  return points_;
 }
 
 }  // namespace railstab::server
