@@ -7,9 +7,11 @@
 #include <fstream>
 #include <list>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include <fmt/format.h>
 #include <grpcpp/client_context.h>
@@ -219,6 +221,129 @@ void FanoutBatches::EvaluateAll(const CandidateEvaluator& local, std::span<const
   decisions_ += n;
 }
 
+// One attempt of a sweep point: a RunPoint call, its replies gathered until
+// RunPointEnd. Held by its handle and, until OnDone has called on_end, by
+// itself; ClientContext::TryCancel does nothing once the call is done.
+class PointCall final : public grpc::ClientReadReactor<v1::RunPointReply> {
+ public:
+  PointCall(const std::string& token, const v1::JobSpec& spec, jobs::PointAttemptEvents events)
+      : events_(std::move(events)) {
+    *request_.mutable_spec() = spec;
+    if (!token.empty()) context_.AddMetadata("authorization", "Bearer " + token);
+  }
+
+  static std::shared_ptr<PointCall> Start(v1::WorkerService::Stub& stub, const std::string& token,
+                                          const v1::JobSpec& spec,
+                                          jobs::PointAttemptEvents events) {
+    auto call = std::make_shared<PointCall>(token, spec, std::move(events));
+    call->self_ = call;
+    stub.async()->RunPoint(&call->context_, &call->request_, call.get());
+    call->StartRead(&call->reply_);
+    call->StartCall();
+    return call;
+  }
+
+  void Cancel() { context_.TryCancel(); }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) return;  // OnDone follows
+    if (!started_) {
+      started_ = true;
+      if (events_.on_start) events_.on_start(context_.peer());
+    }
+    switch (reply_.reply_case()) {
+      case v1::RunPointReply::kProgress:
+        if (events_.on_progress) events_.on_progress(reply_.progress());
+        break;
+      case v1::RunPointReply::kLog:
+        if (events_.on_log) events_.on_log(reply_.log().level(), reply_.log().text());
+        break;
+      case v1::RunPointReply::kFile: {
+        const v1::RunPointFileChunk& chunk = reply_.file();
+        if (chunk.first()) {
+          std::erase_if(files_, [&](const auto& f) { return f.first == chunk.name(); });
+          files_.emplace_back(chunk.name(), chunk.data());
+        } else if (!files_.empty() && files_.back().first == chunk.name()) {
+          files_.back().second += chunk.data();
+        } else if (protocol_error_.empty()) {
+          protocol_error_ = "a chunk of " + chunk.name() + " before its first";
+        }
+        break;
+      }
+      case v1::RunPointReply::kEnd:
+        ended_ = true;
+        if (reply_.end().has_summary()) summary_ = reply_.end().summary();
+        error_ = reply_.end().error();
+        break;
+      default:
+        break;
+    }
+    StartRead(&reply_);
+  }
+
+  void OnDone(const grpc::Status& status) override {
+    jobs::PointAttemptResult result;
+    using Outcome = jobs::PointAttemptResult::Outcome;
+    if (status.ok() && ended_ && protocol_error_.empty()) {
+      result.outcome = Outcome::kRan;
+      result.files = std::move(files_);
+      result.summary = std::move(summary_);
+      result.error = std::move(error_);
+    } else if (status.ok()) {
+      result.outcome = Outcome::kRetry;  // as INTERNAL
+      result.error = protocol_error_.empty() ? "the worker's replies ended before RunPointEnd"
+                                             : protocol_error_;
+    } else {
+      result.outcome =
+          RetryOnAnotherWorker(status.error_code()) ? Outcome::kRetry : Outcome::kRunHere;
+      result.error =
+          fmt::format("{} ({})", status.error_message(), static_cast<int>(status.error_code()));
+    }
+    const std::shared_ptr<PointCall> self = std::move(self_);  // this lives to the end
+    events_.on_end(std::move(result));
+  }
+
+ private:
+  jobs::PointAttemptEvents events_;
+  std::shared_ptr<PointCall> self_;
+  grpc::ClientContext context_;
+  v1::RunPointRequest request_;
+  v1::RunPointReply reply_;
+  bool started_ = false, ended_ = false;
+  std::vector<std::pair<std::string, std::string>> files_;
+  std::optional<v1::Summary> summary_;
+  std::string error_, protocol_error_;
+};
+
+class PointHandle final : public jobs::PointAttempt {
+ public:
+  explicit PointHandle(std::shared_ptr<PointCall> call) : call_(std::move(call)) {}
+  void Cancel() override { call_->Cancel(); }
+
+ private:
+  std::shared_ptr<PointCall> call_;
+};
+
+class FanoutPoints final : public jobs::RemotePoints {
+ public:
+  FanoutPoints(const FanoutOptions& options, std::shared_ptr<v1::WorkerService::Stub> stub)
+      : options_(options), stub_(std::move(stub)) {}
+
+  std::string target() const override { return options_.target; }
+  int in_flight() const override { return options_.in_flight; }
+  int attempts() const override { return options_.attempts; }
+
+  std::unique_ptr<jobs::PointAttempt> Start(const v1::JobSpec& spec,
+                                            jobs::PointAttemptEvents events) override {
+    return std::make_unique<PointHandle>(
+        PointCall::Start(*stub_, options_.token, spec, std::move(events)));
+  }
+
+ private:
+  const FanoutOptions options_;
+  const std::shared_ptr<v1::WorkerService::Stub> stub_;
+};
+
 }  // namespace
 
 void CheckFanoutOptions(const FanoutOptions& options) {
@@ -277,6 +402,10 @@ WorkerFanout::WorkerFanout(FanoutOptions options) : options_(std::move(options))
 
 std::shared_ptr<BatchEvaluation> WorkerFanout::ForJob(const v1::Optimisation& spec) const {
   return std::make_shared<FanoutBatches>(options_, stub_, spec);
+}
+
+std::shared_ptr<jobs::RemotePoints> WorkerFanout::ForSweep() const {
+  return std::make_shared<FanoutPoints>(options_, stub_);
 }
 
 }  // namespace railstab::server

@@ -1,6 +1,6 @@
 // --fanout: the optimisation jobs of this server send their candidate
-// batches (`batch` decisions each) to the WorkerService of the
-// servers behind one gRPC target, over one channel with client-side
+// batches (`batch` decisions each), and its sweeps their points, to the
+// WorkerService of the servers behind one gRPC target, over one channel with client-side
 // round_robin load balancing: `dns:///railstab-workers:50051` (a Kubernetes
 // headless Service: one address per pod) or `ipv4:127.0.0.1:50052,...` (a
 // static list). docs/deploy.md, "Workers".
@@ -13,6 +13,13 @@
 // evaluated here. The coordinator's own threads evaluate nothing else: list
 // the coordinator itself in the target to have its cores work too.
 // Cancelling the job cancels the batches in flight.
+//
+// A sweep's points (RunPoint) share the channel, the token, `in_flight`
+// (points outstanding per sweep) and `attempts`; the sweep kind
+// (kinds/sweep_job.cc) sends a point again when RetryOnAnotherWorker says
+// so and runs it here after `attempts`. A point has no deadline (a point
+// may run for hours): a worker that dies ends its calls at once, a worker
+// that hangs holds its point until the sweep is cancelled.
 #pragma once
 
 #include <memory>
@@ -21,6 +28,7 @@
 #include <grpcpp/channel.h>
 #include <grpcpp/support/status.h>
 
+#include "kinds/remote_points.h"
 #include "optimise/batch_evaluation.h"
 #include "railstab/v1/spec.pb.h"
 #include "railstab/v1/worker.grpc.pb.h"
@@ -48,6 +56,8 @@ class WorkerFanout {
   explicit WorkerFanout(FanoutOptions options);
   // The batch evaluation of one job on `spec`.
   std::shared_ptr<BatchEvaluation> ForJob(const v1::Optimisation& spec) const;
+  // Where the points of one sweep job run.
+  std::shared_ptr<jobs::RemotePoints> ForSweep() const;
   const FanoutOptions& options() const { return options_; }
 
  private:

@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 
+#include "kinds/remote_points.h"
 #include "optimise/batch_evaluation.h"
 #include "railstab/v1/spec.pb.h"
 #include "runner/job_kind.h"
@@ -19,6 +20,9 @@ struct KindOptions {
   // --fanout: where an optimisation on `spec` evaluates its candidates
   // (server/worker_fanout.h); empty: on this server's pool.
   std::function<std::shared_ptr<BatchEvaluation>(const v1::Optimisation& spec)> fanout;
+  // --fanout: where a sweep runs its points (server/worker_fanout.h), one
+  // RemotePoints per sweep job; empty: one after the other on this server.
+  std::function<std::shared_ptr<RemotePoints>()> point_runner;
 };
 
 std::unique_ptr<JobKind> MakeLinearSimulationJob();
