@@ -71,17 +71,20 @@ int main(int argc, char** argv) {
   app.add_option("--emulator", options.kinds.emulator_path,
                  "railstab-actuator-emulator for EMULATOR rigs (default: next to this binary)");
   app.add_option("--fanout", options.fanout.target,
-                 "send optimisation candidate batches to the WorkerService of the servers behind "
+                 "send optimisation candidate batches and sweep points to the WorkerService of the "
+                 "servers behind "
                  "this gRPC target, round_robin (e.g. dns:///railstab-headless:50051 or "
                  "ipv4:127.0.0.1:50052,127.0.0.1:50053; docs/deploy.md \"Workers\")");
   app.add_option("--fanout-deadline", options.fanout.deadline_s,
                  "seconds one batch attempt may take before it is sent to another worker")
       ->capture_default_str()->check(CLI::Range(0.001, 86400.0));
   app.add_option("--fanout-attempts", options.fanout.attempts,
-                 "attempts of one batch on the workers before it is evaluated here")
+                 "attempts of one batch or sweep point on the workers before it is evaluated or "
+                 "run here")
       ->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--fanout-in-flight", options.fanout.in_flight,
-                 "batches outstanding per optimisation job (about 2 per worker)")
+                 "batches outstanding per optimisation job, points per sweep job (about 2 per "
+                 "worker)")
       ->capture_default_str()->check(CLI::Range(1, 4096));
   app.add_option("--fanout-batch", options.fanout.batch,
                  "candidates per batch sent to a worker (split over its cores there)")

@@ -69,7 +69,9 @@ void ServiceHost::Start() {
     options_.kinds.fanout = [fanout = fanout_](const v1::Optimisation& spec) {
       return fanout->ForJob(spec);
     };
-    spdlog::info("optimisation batches fan out to {} (round_robin, {} in flight per job)",
+    options_.kinds.point_runner = [fanout = fanout_] { return fanout->ForSweep(); };
+    spdlog::info("optimisation batches and sweep points fan out to {} (round_robin, {} in flight "
+                 "per job)",
                  options_.fanout.target, options_.fanout.in_flight);
   }
   runner_ = std::make_unique<jobs::JobRunner>(*store_, *hub_, jobs::DefaultJobKinds(options_.kinds),
@@ -90,8 +92,8 @@ void ServiceHost::Start() {
   }
   service_ = std::make_unique<JobServiceImpl>(*store_, *hub_, *runner_, TokenAuth(options_.token),
                                               options_.kinds.hil_rigs);
-  worker_service_ =
-      std::make_unique<WorkerServiceImpl>(options_.runner.limits, TokenAuth(options_.token));
+  worker_service_ = std::make_unique<WorkerServiceImpl>(options_.runner.limits,
+                                                        TokenAuth(options_.token), options_.kinds);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

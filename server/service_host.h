@@ -36,8 +36,8 @@ struct ServerOptions {
   HttpOptions http;           // listen non-empty: the dashboard and /metrics
   jobs::RetentionPolicy retention;  // finished jobs pruned at start and periodically
   std::chrono::seconds prune_interval{600};
-  // --fanout: optimisation batches go to the WorkerService of these servers
-  // (worker_fanout.h); the token is set from `token` at Start.
+  // --fanout: optimisation batches and sweep points go to the WorkerService
+  // of these servers (worker_fanout.h); the token is set from `token` at Start.
   FanoutOptions fanout;
 };
 
@@ -73,7 +73,7 @@ class ServiceHost {
   std::unique_ptr<jobs::JobRunner> runner_;
   std::unique_ptr<JobServiceImpl> service_;
   std::unique_ptr<WorkerServiceImpl> worker_service_;
-  std::shared_ptr<WorkerFanout> fanout_;  // shared with the optimisation kind
+  std::shared_ptr<WorkerFanout> fanout_;  // shared with the optimisation and sweep kinds
   std::unique_ptr<HttpDashboard> dashboard_;
   std::unique_ptr<grpc::Server> server_;
   // Retention (options_.retention): prunes every prune_interval until Shutdown.

@@ -1,14 +1,32 @@
 // The sweep kind (spec.proto, Sweep; docs/api.md "Sweeps"): the base spec
-// run once per point, one after the other, each through its own kind with a
-// context that prefixes its result files (pNNNN_<name>, pNNNN_summary.json),
-// maps its progress into the sweep's and its log lines ("point N: ...").
-// Every point is built and validated before any runs. A point whose run
-// fails is a row with its error (status column) and the sweep goes on; a
-// cancel stops it after writing the rows done. sweep.csv: one row per point,
-// the overrides and the child summary's scalars. An optimisation point fans
-// its batches out like any optimisation job (--fanout); the points
-// themselves run on this server.
+// run once per point, each through its own kind with a context that
+// prefixes its result files (pNNNN_<name>, pNNNN_summary.json), maps its
+// progress into the sweep's and its log lines ("point N: ..."). Every point
+// is built and validated before any runs. A point whose run fails is a row
+// with its error (status column) and the sweep goes on; a cancel stops it
+// after writing the rows done. sweep.csv: one row per point, the overrides
+// and the child summary's scalars.
+//
+// Without a fan-out the points run here one after the other. With --fanout
+// (KindOptions::point_runner) up to --fanout-in-flight points run at once on
+// the worker replicas (RunPoint), each attempt through round_robin; the job
+// thread alone writes: a point's files are written through the same
+// PointContext, and only once its attempt has ended on the worker, so an
+// attempt that fails leaves nothing behind and the names and bytes are a
+// local run's. An attempt that failed where another worker may not is sent
+// again, up to --fanout-attempts, then the point runs here; a point whose
+// run failed on the worker is its failed row, as here. A cancel cancels the
+// attempts in flight. An optimisation point on a worker evaluates its
+// candidates on that worker; run here, it fans its batches out like any
+// optimisation job.
 #include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
 
 #include <fmt/format.h>
 
@@ -33,17 +51,15 @@ std::string CsvCell(const std::string& text) {
   return quoted + '"';
 }
 
-// A point's run inside the sweep's context.
+// A point's run inside the sweep's context; `on_fraction` gets the point's
+// progress fraction (the sweep maps it into its own).
 class PointContext final : public JobContext {
  public:
-  PointContext(JobContext& parent, std::size_t index, std::size_t count)
+  PointContext(JobContext& parent, std::size_t index, std::function<void(double)> on_fraction)
       : parent_(parent), prefix_(fmt::format("p{:04d}_", index)), index_(index) {
     control_ = parent.control();  // cancel and emergency stop, and whatever else it carries
     control_.on_series = [](const TimeSeries&, std::size_t) {};  // only the CSV files
-    control_.on_progress = [this, count](double fraction) {
-      parent_.control().ReportProgress((static_cast<double>(index_) + fraction) /
-                                       static_cast<double>(count));
-    };
+    control_.on_progress = std::move(on_fraction);
   }
 
   const RunControl& control() const override { return control_; }
@@ -84,9 +100,350 @@ struct Row {
   std::vector<std::pair<std::string, std::string>> scalars;
 };
 
+// A sweep's points as they run: the rows, and the writes every point makes
+// when it ends. Called on the job's thread only.
+class SweepRun {
+ public:
+  SweepRun(const std::vector<SweepPoint>& points, JobContext& context)
+      : points_(points), context_(context), rows_(points.size()) {}
+
+  std::size_t size() const { return points_.size(); }
+  JobContext& context() { return context_; }
+
+  // Ends point `i`: its row (ok, or failed with `error`), its summary file,
+  // the progress and the log line.
+  void End(std::size_t i, PointContext& child, const std::optional<std::string>& error,
+           double progress) {
+    if (error) {
+      rows_[i].status = fmt::format("failed: {}", *error);
+      ++failed_;
+      context_.Log("warn", fmt::format("point {} ({}) failed: {}", i, DescribePoint(points_[i]),
+                                       *error));
+    } else {
+      rows_[i].status = "ok";
+    }
+    if (child.summary()) {
+      if (const auto* message = KindSummary(*child.summary())) {
+        rows_[i].scalars = SummaryScalars(*message);
+        context_.WriteResultFile(child.prefix() + "summary.json", [&](std::ostream& out) {
+          out << ToJson(*message) << '\n';
+        });
+      }
+    }
+    ++done_;
+    context_.control().ReportProgress(progress);
+    context_.Log("info", fmt::format("point {} of {} ({}): {}", i + 1, size(),
+                                     DescribePoint(points_[i]), rows_[i].status));
+  }
+
+  // Runs point `i` here through `kind`, then ends it.
+  // `progress_after`: the sweep's progress once it is done.
+  void RunHere(std::size_t i, const JobKind& kind, const v1::JobSpec& spec,
+               const ServiceLimits& limits, const std::function<void(double)>& on_fraction,
+               const std::function<double()>& progress_after) {
+    PointContext child(context_, i, on_fraction);
+    std::optional<std::string> error;
+    try {
+      kind.Run(spec, limits, child);
+    } catch (const Cancelled&) {
+      throw;
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    End(i, child, error, progress_after());
+  }
+
+  // sweep.csv and the sweep's summary, with the rows done so far.
+  void Finish() {
+    WriteCsv();
+    v1::Summary summary;
+    auto& fields = *summary.mutable_sweep()->mutable_fields();
+    fields["points"] = StructNumber(static_cast<double>(size()));
+    fields["succeeded"] = StructNumber(static_cast<double>(done_ - failed_));
+    fields["failed"] = StructNumber(static_cast<double>(failed_));
+    context_.SetSummary(summary);
+  }
+
+ private:
+  void WriteCsv() {
+    std::vector<std::string> fields, scalars;
+    auto add = [](std::vector<std::string>& names, const std::string& name) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    };
+    for (const SweepPoint& p : points_) {
+      for (const SweepOverride& o : p) add(fields, o.field);
+    }
+    for (const Row& r : rows_) {
+      for (const auto& [name, value] : r.scalars) add(scalars, name);
+    }
+    context_.WriteResultFile("sweep.csv", [&](std::ostream& out) {
+      out << "point";
+      for (const auto& f : fields) out << ',' << CsvCell(f);
+      out << ",status";
+      for (const auto& s : scalars) out << ',' << CsvCell(s);
+      out << '\n';
+      for (std::size_t i = 0; i < points_.size(); ++i) {
+        out << i;
+        for (const auto& f : fields) {
+          std::string cell;
+          for (const SweepOverride& o : points_[i]) {
+            if (o.field == f) cell = FormatValue(o.value);
+          }
+          out << ',' << CsvCell(cell);
+        }
+        out << ',' << CsvCell(rows_[i].status);
+        for (const auto& s : scalars) {
+          std::string cell;
+          for (const auto& [name, value] : rows_[i].scalars) {
+            if (name == s) cell = value;
+          }
+          out << ',' << CsvCell(cell);
+        }
+        out << '\n';
+      }
+    });
+  }
+
+  const std::vector<SweepPoint>& points_;
+  JobContext& context_;
+  std::vector<Row> rows_;
+  std::size_t done_ = 0, failed_ = 0;
+};
+
+// The points on the workers of `remote`, up to its in_flight at once; the
+// job's thread starts the attempts, takes what they report from a queue and
+// runs here the points the workers could not.
+class FannedOutSweep {
+ public:
+  FannedOutSweep(SweepRun& run, RemotePoints& remote, const std::vector<v1::JobSpec>& specs,
+                 const JobKindRegistry& kinds, const ServiceLimits& limits)
+      : run_(run), remote_(remote), specs_(specs), kinds_(kinds), limits_(limits),
+        fraction_(specs.size(), 0.0) {}
+
+  void Run() {
+    const RunControl& control = run_.context().control();
+    for (std::size_t i = 0; i < specs_.size(); ++i) pending_.emplace_back(i, 0);
+    remaining_ = specs_.size();
+    try {
+      while (remaining_ > 0) {
+        control.ThrowIfCancelled();
+        while (live_.size() < static_cast<std::size_t>(remote_.in_flight()) && !pending_.empty()) {
+          const auto [index, attempt] = pending_.front();
+          pending_.pop_front();
+          Start(index, attempt);
+        }
+        if (!here_.empty()) {
+          const std::size_t i = here_.front();
+          here_.pop_front();
+          fraction_[i] = 0;
+          run_.RunHere(
+              i, kinds_.Find(specs_[i]), specs_[i], limits_, [this, i](double f) { Advance(i, f); },
+              [this, i] { return Completed(i); });
+          ++local_;
+          --remaining_;
+          continue;
+        }
+        {
+          std::unique_lock lock(mutex_);
+          wake_.wait_for(lock, std::chrono::milliseconds(20), [&] { return !inbox_.empty(); });
+          taken_.insert(taken_.end(), std::make_move_iterator(inbox_.begin()),
+                        std::make_move_iterator(inbox_.end()));
+          inbox_.clear();
+        }
+        while (!taken_.empty()) {
+          Event e = std::move(taken_.front());
+          taken_.pop_front();
+          Handle(e);
+        }
+      }
+    } catch (...) {
+      Drain();
+      Report();
+      throw;
+    }
+    Report();
+  }
+
+ private:
+  struct Event {
+    std::uint64_t key = 0;
+    enum class Type { kStart, kProgress, kLog, kEnd } type = Type::kProgress;
+    double fraction = 0;
+    std::string level, text;  // kStart: text is the worker
+    PointAttemptResult result;
+  };
+  struct Live {
+    std::size_t index = 0;
+    int attempt = 0;  // 0-based
+    std::unique_ptr<PointAttempt> handle;
+  };
+
+  void Push(Event e) {
+    std::lock_guard lock(mutex_);
+    inbox_.push_back(std::move(e));
+    wake_.notify_one();
+  }
+
+  void Start(std::size_t index, int attempt) {
+    const std::uint64_t key = next_key_++;
+    PointAttemptEvents events;
+    events.on_start = [this, key](const std::string& worker) {
+      Event e;
+      e.key = key;
+      e.type = Event::Type::kStart;
+      e.text = worker;
+      Push(std::move(e));
+    };
+    events.on_progress = [this, key](double fraction) {
+      Event e;
+      e.key = key;
+      e.type = Event::Type::kProgress;
+      e.fraction = fraction;
+      Push(std::move(e));
+    };
+    events.on_log = [this, key](const std::string& level, const std::string& text) {
+      Event e;
+      e.key = key;
+      e.type = Event::Type::kLog;
+      e.level = level;
+      e.text = text;
+      Push(std::move(e));
+    };
+    events.on_end = [this, key](PointAttemptResult result) {
+      Event e;
+      e.key = key;
+      e.type = Event::Type::kEnd;
+      e.result = std::move(result);
+      Push(std::move(e));
+    };
+    Live& live = live_[key];
+    live.index = index;
+    live.attempt = attempt;
+    live.handle = remote_.Start(specs_[index], std::move(events));
+  }
+
+  void Handle(Event& e) {
+    const auto it = live_.find(e.key);
+    if (it == live_.end()) return;
+    const std::size_t i = it->second.index;
+    const int attempt = it->second.attempt;
+    switch (e.type) {
+      case Event::Type::kStart:
+        run_.context().Log("info", fmt::format("point {}: running on {} (attempt {})", i, e.text,
+                                               attempt + 1));
+        return;
+      case Event::Type::kProgress:
+        Advance(i, e.fraction);
+        return;
+      case Event::Type::kLog: {
+        PointContext child(run_.context(), i, [](double) {});
+        child.Log(e.level, e.text);
+        return;
+      }
+      case Event::Type::kEnd:
+        break;
+    }
+    live_.erase(it);  // on_end has returned
+    PointAttemptResult& r = e.result;
+    if (r.outcome == PointAttemptResult::Outcome::kRan) {
+      PointContext child(run_.context(), i, [](double) {});
+      for (const auto& [name, bytes] : r.files) {
+        child.WriteResultFile(name, [&bytes](std::ostream& out) {
+          out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        });
+      }
+      if (r.summary) child.SetSummary(*r.summary);
+      std::optional<std::string> error;
+      if (!r.error.empty()) error = r.error;
+      run_.End(i, child, error, Completed(i));
+      ++remote_points_;
+      --remaining_;
+      return;
+    }
+    if (first_error_.empty()) first_error_ = r.error;
+    Advance(i, 0);
+    if (r.outcome == PointAttemptResult::Outcome::kRetry && attempt + 1 < remote_.attempts()) {
+      run_.context().Log("info", fmt::format("point {}: attempt {} failed ({}), sent again", i,
+                                             attempt + 1, r.error));
+      pending_.emplace_front(i, attempt + 1);
+      ++resent_;
+    } else {
+      run_.context().Log("info", fmt::format("point {}: attempt {} failed ({}), runs here", i,
+                                             attempt + 1, r.error));
+      here_.push_back(i);
+    }
+  }
+
+  // Point i is at `f` of its run: the sweep's progress is the mean over the
+  // points, never going back (a point sent again starts over).
+  void Advance(std::size_t i, double f) {
+    fraction_[i] = std::clamp(f, 0.0, 1.0);
+    const double now = Total();
+    if (now > reported_) {
+      reported_ = now;
+      run_.context().control().ReportProgress(now);
+    }
+  }
+  // The sweep's progress once point i is done.
+  double Completed(std::size_t i) {
+    fraction_[i] = 1;
+    reported_ = std::max(reported_, Total());
+    return reported_;
+  }
+  double Total() const {
+    double sum = 0;
+    for (const double f : fraction_) sum += f;
+    return sum / static_cast<double>(fraction_.size());
+  }
+
+  // Cancels the attempts in flight and waits until each has ended.
+  void Drain() {
+    for (const Event& e : taken_) {
+      if (e.type == Event::Type::kEnd) live_.erase(e.key);
+    }
+    taken_.clear();
+    for (auto& [key, live] : live_) live.handle->Cancel();
+    std::unique_lock lock(mutex_);
+    while (!live_.empty()) {
+      wake_.wait(lock, [&] { return !inbox_.empty(); });
+      while (!inbox_.empty()) {
+        const Event e = std::move(inbox_.front());
+        inbox_.pop_front();
+        if (e.type == Event::Type::kEnd) live_.erase(e.key);
+      }
+    }
+  }
+
+  void Report() {
+    run_.context().Log(
+        "info", fmt::format("fan-out to {}: {} points run by workers, {} re-sent, {} run here{}",
+                            remote_.target(), remote_points_, resent_, local_,
+                            first_error_.empty() ? "" : "; first failure: " + first_error_));
+  }
+
+  SweepRun& run_;
+  RemotePoints& remote_;
+  const std::vector<v1::JobSpec>& specs_;
+  const JobKindRegistry& kinds_;
+  const ServiceLimits& limits_;
+  std::vector<double> fraction_;  // of each point
+  double reported_ = 0;
+  std::deque<std::pair<std::size_t, int>> pending_;  // point, attempts made
+  std::deque<std::size_t> here_;                     // points to run here
+  std::map<std::uint64_t, Live> live_;               // attempts started, not ended
+  std::uint64_t next_key_ = 0;
+  std::size_t remaining_ = 0;
+  std::size_t remote_points_ = 0, resent_ = 0, local_ = 0;
+  std::string first_error_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Event> inbox_;  // guarded by mutex_
+  std::deque<Event> taken_;  // from the inbox, not handled yet
+};
+
 class SweepJob final : public JobKind {
  public:
-  explicit SweepJob(const KindOptions& options) {
+  explicit SweepJob(const KindOptions& options) : point_runner_(options.point_runner) {
     children_.Add(MakeLinearSimulationJob());
     children_.Add(MakeLinearAnalysisJob());
     children_.Add(MakeOptimisationJob(options));
@@ -111,50 +468,28 @@ class SweepJob final : public JobKind {
     const std::vector<v1::JobSpec>& specs = prepared.second;
     const std::size_t n = points.size();
     context.Log("info", fmt::format("sweep of {} points over {}", n, KindName(spec.sweep().base())));
-    std::vector<Row> rows(n);
-    std::size_t done = 0, failed = 0;
-    auto finish = [&] {
-      WriteCsv(points, rows, context);
-      v1::Summary summary;
-      auto& fields = *summary.mutable_sweep()->mutable_fields();
-      fields["points"] = StructNumber(static_cast<double>(n));
-      fields["succeeded"] = StructNumber(static_cast<double>(done - failed));
-      fields["failed"] = StructNumber(static_cast<double>(failed));
-      context.SetSummary(summary);
-    };
+    SweepRun run(points, context);
+    const std::shared_ptr<RemotePoints> remote = point_runner_ ? point_runner_() : nullptr;
     try {
-      for (std::size_t i = 0; i < n; ++i) {
-        context.control().ThrowIfCancelled();
-        PointContext child(context, i, n);
-        try {
-          children_.Find(specs[i]).Run(specs[i], limits, child);
-          rows[i].status = "ok";
-        } catch (const Cancelled&) {
-          throw;
-        } catch (const std::exception& e) {
-          rows[i].status = fmt::format("failed: {}", e.what());
-          ++failed;
-          context.Log("warn", fmt::format("point {} ({}) failed: {}", i,
-                                          DescribePoint(points[i]), e.what()));
+      if (remote) {
+        FannedOutSweep(run, *remote, specs, children_, limits).Run();
+      } else {
+        for (std::size_t i = 0; i < n; ++i) {
+          context.control().ThrowIfCancelled();
+          const double count = static_cast<double>(n);
+          run.RunHere(
+              i, children_.Find(specs[i]), specs[i], limits,
+              [&context, i, count](double fraction) {
+                context.control().ReportProgress((static_cast<double>(i) + fraction) / count);
+              },
+              [i, count] { return static_cast<double>(i + 1) / count; });
         }
-        if (child.summary()) {
-          if (const auto* message = KindSummary(*child.summary())) {
-            rows[i].scalars = SummaryScalars(*message);
-            context.WriteResultFile(child.prefix() + "summary.json", [&](std::ostream& out) {
-              out << ToJson(*message) << '\n';
-            });
-          }
-        }
-        ++done;
-        context.control().ReportProgress(static_cast<double>(i + 1) / static_cast<double>(n));
-        context.Log("info", fmt::format("point {} of {} ({}): {}", i + 1, n,
-                                        DescribePoint(points[i]), rows[i].status));
       }
     } catch (const Cancelled&) {
-      finish();
+      run.Finish();
       throw;
     }
-    finish();
+    run.Finish();
   }
 
  private:
@@ -192,46 +527,7 @@ class SweepJob final : public JobKind {
     return {std::move(points), std::move(specs)};
   }
 
-  static void WriteCsv(const std::vector<SweepPoint>& points, const std::vector<Row>& rows,
-                       JobContext& context) {
-    std::vector<std::string> fields, scalars;
-    auto add = [](std::vector<std::string>& names, const std::string& name) {
-      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
-    };
-    for (const SweepPoint& p : points) {
-      for (const SweepOverride& o : p) add(fields, o.field);
-    }
-    for (const Row& r : rows) {
-      for (const auto& [name, value] : r.scalars) add(scalars, name);
-    }
-    context.WriteResultFile("sweep.csv", [&](std::ostream& out) {
-      out << "point";
-      for (const auto& f : fields) out << ',' << CsvCell(f);
-      out << ",status";
-      for (const auto& s : scalars) out << ',' << CsvCell(s);
-      out << '\n';
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        out << i;
-        for (const auto& f : fields) {
-          std::string cell;
-          for (const SweepOverride& o : points[i]) {
-            if (o.field == f) cell = FormatValue(o.value);
-          }
-          out << ',' << CsvCell(cell);
-        }
-        out << ',' << CsvCell(rows[i].status);
-        for (const auto& s : scalars) {
-          std::string cell;
-          for (const auto& [name, value] : rows[i].scalars) {
-            if (name == s) cell = value;
-          }
-          out << ',' << CsvCell(cell);
-        }
-        out << '\n';
-      }
-    });
-  }
-
+  std::function<std::shared_ptr<RemotePoints>()> point_runner_;
   JobKindRegistry children_;
 };
 
