@@ -44,6 +44,7 @@ class PointRunContext final : public jobs::JobContext {
   PointRunContext(grpc::ServerWriter<v1::RunPointReply>& writer, std::atomic<bool>& cancel)
       : writer_(writer), cancel_(cancel) {
     control_.cancel = &cancel_;
+    control_.on_series = [](const TimeSeries&, std::size_t) {};  // only the files
     control_.on_progress = [this](double fraction) {
       std::lock_guard lock(mutex_);
       // At most about a hundred progress replies per point.
