@@ -18,6 +18,7 @@ add_executable(railstab_integration_tests
   service_admin_test.cc
   service_fanout_test.cc
   service_sweep_test.cc
+  service_sweep_fanout_test.cc
   hil_session_test.cc)
 target_link_libraries(railstab_integration_tests PRIVATE
   railstab_client railstab_hil GTest::gtest GTest::gtest_main gRPC::grpc++_reflection)
@@ -27,8 +28,14 @@ target_compile_definitions(railstab_integration_tests PRIVATE
   RAILSTAB_CLI_BIN="$<TARGET_FILE:railstab>"
   RAILSTAB_EMULATOR_BIN="$<TARGET_FILE:railstab-actuator-emulator>")
 add_dependencies(railstab_integration_tests railstab-server railstab railstab-actuator-emulator)
-gtest_discover_tests(railstab_integration_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-HilSessionTest.*"
+gtest_discover_tests(railstab_integration_tests DISCOVERY_TIMEOUT 60
+  TEST_FILTER "-HilSessionTest.*:ServiceSweepFanout.*"
   PROPERTIES LABELS integration TIMEOUT 120)
+# A sweep fanned out to three workers: four servers busy at once, and a
+# worker killed while a point of about a second runs on it; alone, so
+# that the point is still running when the kill lands.
+gtest_discover_tests(railstab_integration_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ServiceSweepFanout.*"
+  PROPERTIES LABELS integration TIMEOUT 240 RUN_SERIAL TRUE)
 # The HIL sessions run at 1 kHz against the wall clock, with rules on late
 # wakes and overruns: alone, never beside another test (a headless browser
 # beside them made a 1 kHz loop overrun 5 cycles in a row).
