@@ -319,7 +319,12 @@ class FannedOutSweep {
     Live& live = live_[key];
     live.index = index;
     live.attempt = attempt;
-    live.handle = remote_.Start(specs_[index], std::move(events));
+    try {
+      live.handle = remote_.Start(specs_[index], std::move(events));
+    } catch (...) {
+      live_.erase(key);
+      throw;
+    }
   }
 
   void Handle(Event& e) {
@@ -402,7 +407,9 @@ class FannedOutSweep {
       if (e.type == Event::Type::kEnd) live_.erase(e.key);
     }
     taken_.clear();
-    for (auto& [key, live] : live_) live.handle->Cancel();
+    for (auto& [key, live] : live_) {
+      if (live.handle) live.handle->Cancel();
+    }
     std::unique_lock lock(mutex_);
     while (!live_.empty()) {
       wake_.wait(lock, [&] { return !inbox_.empty(); });
