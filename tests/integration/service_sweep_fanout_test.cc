@@ -312,6 +312,8 @@ TEST(ServiceSweepFanout, RunPointStreamsTheFilesAndRefusesByField) {
       "grid": [{"field": "linear_simulation.speed", "values": [50]}]}})",
                  "spec.sweep");
   expect_invalid(R"({"hil_session": {}})", "spec.hil_session");
+  expect_invalid(R"({"hil_delay_identification": {"rig": "bogie-rig-1"}})",
+                 "spec.hil_delay_identification.rig");
   expect_invalid("", "spec");
 }
 
