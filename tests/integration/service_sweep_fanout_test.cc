@@ -160,17 +160,25 @@ TEST(ServiceSweepFanout, WorkerKilledWhileItRunsAPointHasThePointSentAgain) {
   auto connection = coordinator.Connect();
   const v1::Job job = SubmitJson(connection, kSweep);
   // The coordinator logs "point N: running on ipv4:ADDRESS (attempt 1)" when
-  // a worker has started the point: kill w1 as soon as it runs one.
+  // a worker has started the point: kill that worker as soon as it runs one
+  // (round_robin sends the first points to whichever worker was ready first).
+  ServerProcess* workers[] = {&w1, &w2, &w3};
+  ServerProcess* victim = nullptr;
   std::vector<v1::JobEvent> events;
   ASSERT_TRUE(WatchUntil(
       connection, job.id(),
       [&](const v1::JobEvent& e) {
-        return e.has_log() && e.log().text().find("running on ipv4:" + w1.address()) !=
-                                  std::string::npos;
+        if (!e.has_log()) return false;
+        for (ServerProcess* w : workers) {
+          if (e.log().text().find("running on ipv4:" + w->address() + " ") != std::string::npos) {
+            victim = w;
+          }
+        }
+        return victim != nullptr;
       },
       120s, &events))
-      << "w1 ran no point";
-  w1.Kill();
+      << "no point ran on a worker";
+  victim->Kill();
   const auto rest = CollectEvents(connection, job.id(), events.back().sequence() + 1);
   events.insert(events.end(), rest.begin(), rest.end());
   ExpectCompleteHistory(events, 1, v1::SUCCEEDED);
@@ -180,7 +188,11 @@ TEST(ServiceSweepFanout, WorkerKilledWhileItRunsAPointHasThePointSentAgain) {
   ASSERT_TRUE(counts.found) << "no fan-out line in the job's log";
   EXPECT_GT(counts.resent, 0) << "the kill found no point in flight on the killed worker";
   EXPECT_EQ(counts.remote + counts.here, static_cast<long>(kPoints));
-  EXPECT_FALSE(w1.Running());
+  EXPECT_TRUE(std::any_of(fanned.logs.begin(), fanned.logs.end(), [](const std::string& l) {
+    return l.find("attempt 1 failed (") != std::string::npos &&
+           l.find("sent again") != std::string::npos;
+  }));
+  EXPECT_FALSE(victim->Running());
 }
 
 TEST(ServiceSweepFanout, NoWorkerReachableRunsEveryPointHere) {
