@@ -192,5 +192,66 @@ TEST(OptimisationConversion, PaperExamplesAreThePapersStudy) {
   }
 }
 
+// The designer's variants of the 30 ms case (docs/paper-study.md, "With a
+// stability margin and over several track seeds"): each is the paper's case
+// with the validation seeds, and each changes only what its name says.
+TEST(OptimisationConversion, DesignerStudyExamplesChangeOnlyWhatTheySay) {
+  auto read = [](const std::string& file) {
+    std::ifstream in(std::string(RAILSTAB_SOURCE_DIR) + "/examples/" + file);
+    EXPECT_TRUE(in) << file;
+    std::stringstream text;
+    text << in.rdbuf();
+    return Validated(text.str());
+  };
+  const OptimisationConfig paper = read("paper_optimisation_tau30.json");
+  struct Variant {
+    const char* file;
+    double margin, radius;
+    bool separate, inertial;
+    std::optional<double> stroke, coil;
+  };
+  const Variant variants[] = {
+      {"paper_optimisation_tau30_margin.json", 0.05, 1, false, false, {}, {}},
+      {"paper_optimisation_tau30_margin_separate.json", 0.05, 1, true, false, {}, {}},
+      {"paper_optimisation_tau30_margin_radius.json", 0.05, 0.9999, false, false, {}, {}},
+      {"paper_optimisation_tau30_margin_radius_loose.json", 0.05, 0.999999, false, false, {}, {}},
+      {"paper_optimisation_tau30_inertial.json", 0, 1, false, true, {}, {}},
+      {"paper_optimisation_tau30_inertial_limits.json", 0, 1, false, true, 0.025, 3000},
+      {"paper_optimisation_tau30_inertial_limits_margin.json", 0.05, 1, false, true, 0.025, 3000},
+  };
+  for (const Variant& v : variants) {
+    const OptimisationConfig c = read(v.file);
+    EXPECT_EQ(c.population, paper.population) << v.file;
+    EXPECT_EQ(c.generations, paper.generations) << v.file;
+    EXPECT_EQ(c.seed, paper.seed) << v.file;
+    EXPECT_EQ(c.objective_mode, paper.objective_mode) << v.file;
+    EXPECT_EQ(c.case_config.speed, paper.case_config.speed) << v.file;
+    EXPECT_EQ(c.case_config.duration, paper.case_config.duration) << v.file;
+    EXPECT_EQ(c.case_config.controller->delay, paper.case_config.controller->delay) << v.file;
+    EXPECT_EQ(c.case_config.track.spectrum.seed, paper.case_config.track.spectrum.seed) << v.file;
+    EXPECT_EQ(c.kd_range.hi, paper.kd_range.hi) << v.file;
+    EXPECT_TRUE(c.training_seeds.empty()) << v.file;
+    EXPECT_EQ(c.validation_seeds.size(), 10u) << v.file;
+    EXPECT_EQ(c.validation_seeds.front(), 101u) << v.file;
+    EXPECT_EQ(c.min_damping_ratio, v.margin) << v.file;
+    EXPECT_EQ(c.max_spectral_radius, v.radius) << v.file;
+    EXPECT_EQ(c.separate_gains, v.separate) << v.file;
+    EXPECT_EQ(c.case_config.actuator.model,
+              v.inertial ? ActuatorModel::kInertial : ActuatorModel::kIdeal)
+        << v.file;
+    // The inertial runs take the actuator's defaults, the limits its
+    // stroke_limit and coil_force_limit defaults.
+    EXPECT_EQ(c.case_config.actuator.moving_mass, ActuatorConfig{}.moving_mass) << v.file;
+    EXPECT_EQ(c.max_stroke, v.stroke) << v.file;
+    EXPECT_EQ(c.max_coil_force, v.coil) << v.file;
+    if (v.stroke) {
+      EXPECT_EQ(*v.stroke, ActuatorConfig{}.stroke_limit) << v.file;
+    }
+    if (v.coil) {
+      EXPECT_EQ(*v.coil, ActuatorConfig{}.coil_force_limit) << v.file;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace railstab::jobs
