@@ -5,7 +5,10 @@
 // is built and validated before any runs. A point whose run fails is a row
 // with its error (status column) and the sweep goes on; a cancel stops it
 // after writing the rows done. sweep.csv: one row per point, the overrides
-// and the child summary's scalars.
+// and the child summary's scalars. The job's checkpoint (before the first
+// point, after every point) says which points ended and how; a restarted
+// server runs the others and reads the ended rows' scalars back from their
+// pNNNN_summary.json.
 //
 // Without a fan-out the points run here one after the other. With --fanout
 // (KindOptions::point_runner) up to --fanout-in-flight points run at once on
@@ -25,10 +28,13 @@
 #include <functional>
 #include <condition_variable>
 #include <deque>
+#include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
 
 #include <fmt/format.h>
+#include <google/protobuf/struct.pb.h>
 
 #include "adapter/spec_json.h"
 #include "adapter/struct_value.h"
@@ -96,9 +102,54 @@ const google::protobuf::Message* KindSummary(const v1::Summary& summary) {
 }
 
 struct Row {
+  bool ended = false;  // ran to its end (ok or failed), here or on a worker
   std::string status = "not run";
   std::vector<std::pair<std::string, std::string>> scalars;
 };
+
+constexpr std::string_view kFailedPrefix = "failed: ";
+
+// "0-3,5,9-11" from the indices where `take` holds, and back.
+std::string FormatRanges(std::size_t n, const std::function<bool(std::size_t)>& take) {
+  std::string out;
+  for (std::size_t i = 0; i < n;) {
+    if (!take(i)) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < n && take(j + 1)) ++j;
+    if (!out.empty()) out += ',';
+    out += i == j ? fmt::format("{}", i) : fmt::format("{}-{}", i, j);
+    i = j + 1;
+  }
+  return out;
+}
+
+std::vector<std::size_t> ParseRanges(std::string_view text, std::size_t n) {
+  std::vector<std::size_t> out;
+  auto number = [&](std::string_view digits) {
+    std::size_t v = 0;
+    if (digits.empty() || digits.size() > 9) throw InvalidArgument("sweep checkpoint: bad range list");
+    for (const char c : digits) {
+      if (c < '0' || c > '9') throw InvalidArgument("sweep checkpoint: bad range list");
+      v = v * 10 + static_cast<std::size_t>(c - '0');
+    }
+    if (v >= n) throw InvalidArgument("sweep checkpoint: a point beyond the sweep");
+    return v;
+  };
+  while (!text.empty()) {
+    const std::size_t comma = text.find(',');
+    const std::string_view item = text.substr(0, comma);
+    const std::size_t dash = item.find('-');
+    const std::size_t lo = number(item.substr(0, dash));
+    const std::size_t hi = dash == std::string_view::npos ? lo : number(item.substr(dash + 1));
+    if (hi < lo) throw InvalidArgument("sweep checkpoint: bad range list");
+    for (std::size_t i = lo; i <= hi; ++i) out.push_back(i);
+    text = comma == std::string_view::npos ? std::string_view() : text.substr(comma + 1);
+  }
+  return out;
+}
 
 // A sweep's points as they run: the rows, and the writes every point makes
 // when it ends. Called on the job's thread only.
@@ -110,12 +161,73 @@ class SweepRun {
   std::size_t size() const { return points_.size(); }
   JobContext& context() { return context_; }
 
+  bool Ended(std::size_t i) const { return rows_[i].ended; }
+  std::size_t ended() const { return done_; }
+
+  // The job's checkpoint: which points ended and how, so that a restarted
+  // server goes on with the others (docs/api.md, "Sweeps"). Their scalars
+  // are not in it: Restore reads them back from the pNNNN_summary.json the
+  // points wrote. Saved once before the first point and after every point.
+  void SaveCheckpoint() {
+    google::protobuf::Struct c;
+    auto& f = *c.mutable_fields();
+    f["points"].set_number_value(static_cast<double>(size()));
+    f["ok"].set_string_value(
+        FormatRanges(size(), [&](std::size_t i) { return rows_[i].ended && rows_[i].status == "ok"; }));
+    auto& failed = *f["failed"].mutable_struct_value()->mutable_fields();
+    for (std::size_t i = 0; i < size(); ++i) {
+      if (rows_[i].ended && rows_[i].status != "ok") {
+        failed[fmt::format("{}", i)].set_string_value(rows_[i].status.substr(kFailedPrefix.size()));
+      }
+    }
+    context_.SaveCheckpoint(done_ == 0 ? -1 : static_cast<std::int64_t>(done_), ToJson(c, false), {});
+  }
+
+  // The rows of a checkpoint; a point that ended ok without a summary file
+  // left (a folder cleaned by hand) runs again.
+  void Restore(const std::string& text) {
+    google::protobuf::Struct c;
+    ParseJson("sweep checkpoint", text, &c);
+    const auto& f = c.fields();
+    const auto points = f.find("points");
+    if (points == f.end() || points->second.number_value() != static_cast<double>(size())) {
+      throw InvalidArgument("sweep checkpoint: made for another number of points");
+    }
+    std::vector<std::pair<std::size_t, std::optional<std::string>>> ended;
+    if (const auto ok = f.find("ok"); ok != f.end()) {
+      for (const std::size_t i : ParseRanges(ok->second.string_value(), size())) ended.emplace_back(i, std::nullopt);
+    }
+    if (const auto failed = f.find("failed"); failed != f.end()) {
+      for (const auto& [key, message] : failed->second.struct_value().fields()) {
+        const auto index = ParseRanges(key, size());
+        if (index.size() != 1) throw InvalidArgument("sweep checkpoint: bad failed point");
+        ended.emplace_back(index.front(), message.string_value());
+      }
+    }
+    for (const auto& [i, error] : ended) {
+      Row& row = rows_[i];
+      const std::string name = fmt::format("p{:04d}_summary.json", i);
+      std::ifstream in(context_.ResultPath(name), std::ios::binary);
+      if (in) {
+        std::stringstream json;
+        json << in.rdbuf();
+        row.scalars = SummaryScalarsFromJson(name, json.str());
+      } else if (!error) {
+        continue;  // runs again
+      }
+      row.ended = true;
+      row.status = error ? fmt::format("{}{}", kFailedPrefix, *error) : "ok";
+      ++done_;
+      if (error) ++failed_;
+    }
+  }
+
   // Ends point `i`: its row (ok, or failed with `error`), its summary file,
-  // the progress and the log line.
+  // the progress, the log line and the checkpoint.
   void End(std::size_t i, PointContext& child, const std::optional<std::string>& error,
            double progress) {
     if (error) {
-      rows_[i].status = fmt::format("failed: {}", *error);
+      rows_[i].status = fmt::format("{}{}", kFailedPrefix, *error);
       ++failed_;
       context_.Log("warn", fmt::format("point {} ({}) failed: {}", i, DescribePoint(points_[i]),
                                        *error));
@@ -130,10 +242,12 @@ class SweepRun {
         });
       }
     }
+    rows_[i].ended = true;
     ++done_;
     context_.control().ReportProgress(progress);
     context_.Log("info", fmt::format("point {} of {} ({}): {}", i + 1, size(),
                                      DescribePoint(points_[i]), rows_[i].status));
+    SaveCheckpoint();
   }
 
   // Runs point `i` here through `kind`, then ends it.
@@ -222,8 +336,15 @@ class FannedOutSweep {
 
   void Run() {
     const RunControl& control = run_.context().control();
-    for (std::size_t i = 0; i < specs_.size(); ++i) pending_.emplace_back(i, 0);
-    remaining_ = specs_.size();
+    for (std::size_t i = 0; i < specs_.size(); ++i) {
+      if (run_.Ended(i)) {
+        fraction_[i] = 1;  // before a restart
+      } else {
+        pending_.emplace_back(i, 0);
+      }
+    }
+    remaining_ = pending_.size();
+    reported_ = Total();
     try {
       while (remaining_ > 0) {
         control.ThrowIfCancelled();
@@ -476,12 +597,19 @@ class SweepJob final : public JobKind {
     const std::size_t n = points.size();
     context.Log("info", fmt::format("sweep of {} points over {}", n, KindName(spec.sweep().base())));
     SweepRun run(points, context);
+    if (const auto checkpoint = context.LoadCheckpoint()) {
+      run.Restore(*checkpoint);
+      context.Log("info", fmt::format("resumed from the checkpoint: {} of {} points had ended", run.ended(), n));
+    } else {
+      run.SaveCheckpoint();  // resumable from the start
+    }
     const std::shared_ptr<RemotePoints> remote = point_runner_ ? point_runner_() : nullptr;
     try {
       if (remote) {
         FannedOutSweep(run, *remote, specs, children_, limits).Run();
       } else {
         for (std::size_t i = 0; i < n; ++i) {
+          if (run.Ended(i)) continue;  // before a restart
           context.control().ThrowIfCancelled();
           const double count = static_cast<double>(n);
           run.RunHere(

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <google/protobuf/util/json_util.h>
 
+#include "adapter/spec_json.h"
 #include "core/errors.h"
 #include "runner/job_kind.h"
 
@@ -203,13 +204,13 @@ std::string DescribePoint(const SweepPoint& point) {
 
 std::vector<std::pair<std::string, std::string>> SummaryScalars(
     const google::protobuf::Message& summary) {
+  return SummaryScalarsFromJson("summary", ToJson(summary, false));
+}
+
+std::vector<std::pair<std::string, std::string>> SummaryScalarsFromJson(
+    std::string_view what, std::string_view json) {
   Struct s;
-  google::protobuf::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
-  std::string json;
-  (void)google::protobuf::util::MessageToJsonString(summary, &json, options);
-  (void)google::protobuf::util::JsonStringToMessage(json, &s);
+  ParseJson(what, json, &s);
   std::vector<std::pair<std::string, std::string>> out;
   Flatten("", s, out);
   return out;

@@ -48,5 +48,9 @@ std::string DescribePoint(const SweepPoint& point);
 // summary columns of sweep.csv.
 std::vector<std::pair<std::string, std::string>> SummaryScalars(
     const google::protobuf::Message& summary);
+// The same from a summary's JSON form (a point's pNNNN_summary.json);
+// throws InvalidArgument naming `what` when it is not a JSON object.
+std::vector<std::pair<std::string, std::string>> SummaryScalarsFromJson(
+    std::string_view what, std::string_view json);
 
 }  // namespace railstab::jobs

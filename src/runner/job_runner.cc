@@ -31,8 +31,13 @@ void WriteSummaryJson(const std::filesystem::path& folder, const v1::Summary& su
   WriteFileAtomically(folder / "summary.json", [&](std::ostream& out) { out << json << '\n'; });
 }
 
-std::string ResumeMessage(std::string_view why, std::int64_t step) {
+// A checkpoint's step is a generation of an optimisation, the points done
+// of a sweep.
+std::string ResumeMessage(std::string_view why, std::int64_t step, const v1::JobSpec& spec) {
   if (step < 0) return fmt::format("{}; it starts again from the beginning", why);
+  if (spec.has_sweep()) {
+    return fmt::format("{}; it resumes after its checkpoint of {} point(s) done", why, step);
+  }
   return fmt::format("{}; it resumes after its checkpoint of generation {}", why, step);
 }
 
@@ -61,7 +66,7 @@ std::pair<std::size_t, std::size_t> JobRunner::Recover() {
       if (checkpoint && spec) {
         auto job = std::make_shared<ActiveJob>(store_, hub_, *record, *spec);
         job->ChangeState(v1::QUEUED,
-                         ResumeMessage("the server stopped while the job ran", checkpoint->step));
+                         ResumeMessage("the server stopped while the job ran", checkpoint->step, *spec));
         resumed.push_back(std::move(job));
         continue;
       }
@@ -250,7 +255,8 @@ void JobRunner::RunJob(const std::shared_ptr<ActiveJob>& job) {
       if (job->interrupt) {
         if (auto checkpoint = store_.GetCheckpoint(job->id())) {
           final_state = v1::QUEUED;
-          message = ResumeMessage("the server shut down while the job ran", checkpoint->step);
+          message = ResumeMessage("the server shut down while the job ran", checkpoint->step,
+                                  job->spec());
         }
       }
       // Partial results (an optimisation's last complete generation).

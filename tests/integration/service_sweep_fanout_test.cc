@@ -3,8 +3,9 @@
 // point's files byte for byte as one server alone; a worker SIGKILLed while
 // it runs a point has that point sent again and the sweep still succeeds
 // with the same files; with no worker reachable every point runs on the
-// coordinator, with the same files; a cancel ends CANCELLED with the rows
-// done; RunPoint refuses by field what is never a point, and needs the
+// coordinator, with the same files; a coordinator killed mid-sweep goes on
+// from its checkpoint after the restart; a cancel ends CANCELLED with the
+// rows done; RunPoint refuses by field what is never a point, and needs the
 // token when auth is on.
 #include <algorithm>
 #include <map>
@@ -193,6 +194,63 @@ TEST(ServiceSweepFanout, WorkerKilledWhileItRunsAPointHasThePointSentAgain) {
            l.find("sent again") != std::string::npos;
   }));
   EXPECT_FALSE(victim->Running());
+}
+
+// The checkpoint (docs/api.md, "Sweeps"): the coordinator killed (kill -9)
+// once the sweep's second point has ended goes on after the restart from
+// its checkpoint, with the remaining points on a worker it now fans out
+// to, and ends with the files of an uninterrupted run on one server.
+TEST(ServiceSweepFanout, KillNineResumesFromTheCheckpointWithTheFilesOfOneRun) {
+  const SweepResult& reference = Reference();
+  ASSERT_EQ(reference.state, v1::SUCCEEDED);
+  const auto data = MakeTempDir("sweep-kill-nine");
+  std::string id;
+  std::vector<v1::JobEvent> before;
+  {
+    ServerProcess server(data, {"--workers", "1"});
+    auto connection = server.Connect();
+    id = SubmitJson(connection, kSweep).id();
+    ASSERT_TRUE(WatchUntil(
+        connection, id,
+        [](const v1::JobEvent& e) {
+          return e.has_log() && e.log().text().rfind(fmt::format("point 2 of {} ", kPoints), 0) == 0;
+        },
+        120s, &before))
+        << "the second point never ended";
+    server.Kill();
+  }
+  ASSERT_FALSE(before.empty());
+  ASSERT_FALSE(before.back().has_state_change()) << "the sweep ended before the kill";
+
+  ServerProcess worker(MakeTempDir("sweep-kill-nine-worker"), {"--workers", "1"});
+  ServerProcess server(data, {"--workers", "1", "--fanout", Target({&worker})});
+  auto connection = server.Connect();
+  const auto after = CollectEvents(connection, id, before.back().sequence() + 1);
+  std::vector<v1::JobEvent> all = before;
+  all.insert(all.end(), after.begin(), after.end());
+  ExpectCompleteHistory(all, 1, v1::SUCCEEDED);
+  bool requeued = false;
+  std::vector<std::string> logs_after;
+  for (const auto& e : after) {
+    requeued |= e.has_state_change() && e.state_change().state() == v1::QUEUED &&
+                e.state_change().message().find("resumes after its checkpoint of") != std::string::npos &&
+                e.state_change().message().find("point(s) done") != std::string::npos;
+    if (e.has_log()) logs_after.push_back(e.log().text());
+  }
+  EXPECT_TRUE(requeued);
+  auto logged = [&](const std::string& part) {
+    return std::any_of(logs_after.begin(), logs_after.end(),
+                       [&](const std::string& l) { return l.find(part) != std::string::npos; });
+  };
+  EXPECT_TRUE(logged("resumed from the checkpoint: "));
+  // The first point's checkpoint was stored before the second began: it
+  // never runs again (the second may, when the kill came before its own).
+  EXPECT_FALSE(logged(fmt::format("point 1 of {} ", kPoints)));
+  EXPECT_FALSE(logged("point 0: running on"));
+  EXPECT_TRUE(logged(fmt::format("point {}: running on ipv4:{} ", kPoints - 1, worker.address())));
+  const SweepResult resumed = Collect(connection, id, all);
+  EXPECT_EQ(resumed.state, v1::SUCCEEDED);
+  ExpectSameFiles(reference, resumed);
 }
 
 TEST(ServiceSweepFanout, NoWorkerReachableRunsEveryPointHere) {
