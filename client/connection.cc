@@ -6,6 +6,7 @@
 #include <grpcpp/create_channel.h>
 #include <grpcpp/security/credentials.h>
 
+#include "core/read_file.h"
 #include "token_auth.h"
 
 namespace railstab::client {
@@ -14,11 +15,9 @@ namespace {
 constexpr int kMaxMessageBytes = 64 << 20;
 
 std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  auto bytes = ReadFileBytes(path);
+  if (!bytes) throw std::runtime_error("cannot read " + path);
+  return std::move(*bytes);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "adapter/spec_json.h"
 #include "core/errors.h"
+#include "core/read_file.h"
 #include "core/service_limits.h"
 #include "track/track_csv.h"
 
@@ -14,11 +15,9 @@ namespace railstab::client {
 namespace {
 
 std::string ReadText(const std::filesystem::path& path, std::string_view what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidArgument(fmt::format("cannot read {} {}", what, path.string()));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  auto bytes = ReadFileBytes(path);
+  if (!bytes) throw InvalidArgument(fmt::format("cannot read {} {}", what, path.string()));
+  return std::move(*bytes);
 }
 
 // The spec has no gauge rows: no model applies a gauge irregularity (the

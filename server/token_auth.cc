@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "core/read_file.h"
+
 namespace railstab::server {
 namespace {
 
@@ -24,11 +26,9 @@ std::vector<std::string_view> Words(std::string_view line) {
 }
 
 std::string ReadText(const std::string& path, const char* what) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("cannot read {} {}", what, path));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  auto bytes = ReadFileBytes(path);
+  if (!bytes) throw std::runtime_error(fmt::format("cannot read {} {}", what, path));
+  return std::move(*bytes);
 }
 
 }  // namespace

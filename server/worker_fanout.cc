@@ -20,6 +20,7 @@
 #include <grpcpp/support/channel_arguments.h>
 #include <spdlog/spdlog.h>
 
+#include "core/read_file.h"
 #include "optimise/parallel_for.h"
 
 namespace railstab::server {
@@ -28,11 +29,9 @@ namespace {
 constexpr int kMaxMessageBytes = 64 << 20;
 
 std::string ReadPem(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument("--fanout-ca: cannot read " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  auto bytes = ReadFileBytes(path);
+  if (!bytes) throw std::invalid_argument("--fanout-ca: cannot read " + path);
+  return std::move(*bytes);
 }
 
 class FanoutBatches final : public BatchEvaluation {

@@ -12,6 +12,7 @@
 #include "adapter/spec_conversion.h"
 #include "adapter/vehicle_conversion.h"
 #include "core/errors.h"
+#include "core/read_file.h"
 #include "core/validate.h"
 #include "hil/session/session_plant.h"
 
@@ -306,13 +307,11 @@ const v1::HilRig* ApplyRig(std::string_view prefix, const v1::HilRigs& rigs, con
 }
 
 v1::HilRigs LoadHilRigs(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InvalidArgument(fmt::format("--hil-rigs: cannot read {}", path.string()));
-  std::stringstream text;
-  text << in.rdbuf();
+  const auto text = ReadFileBytes(path);
+  if (!text) throw InvalidArgument(fmt::format("--hil-rigs: cannot read {}", path.string()));
   v1::HilRigs rigs;
   google::protobuf::util::JsonParseOptions options;
-  const auto status = google::protobuf::util::JsonStringToMessage(text.str(), &rigs, options);
+  const auto status = google::protobuf::util::JsonStringToMessage(*text, &rigs, options);
   if (!status.ok()) {
     throw InvalidArgument(fmt::format("--hil-rigs {}: {}", path.string(), std::string(status.message())));
   }

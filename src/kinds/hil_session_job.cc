@@ -26,6 +26,7 @@
 #include "adapter/struct_value.h"
 #include "adapter/time_series_csv.h"
 #include "core/errors.h"
+#include "core/read_file.h"
 #include "hil/session/hil_session.h"
 #include "kinds/job_kinds.h"
 #include "kinds/rig_session.h"
@@ -158,15 +159,13 @@ class EmulatorProcess {
 // its delay.json (the peak-interval estimate, the paper's measure).
 double DelayFromJob(const std::filesystem::path& own_folder, const std::string& job, const std::string& field) {
   const auto path = own_folder.parent_path() / job / "delay.json";
-  std::ifstream in(path);
-  if (!in) {
+  const auto text = ReadFileBytes(path);
+  if (!text) {
     throw FailedPrecondition(fmt::format("{}: job {} has no delay.json (is it a finished hil_delay_identification?)",
                                          field, job));
   }
-  std::stringstream text;
-  text << in.rdbuf();
   google::protobuf::Struct s;
-  if (!google::protobuf::util::JsonStringToMessage(text.str(), &s).ok()) {
+  if (!google::protobuf::util::JsonStringToMessage(*text, &s).ok()) {
     throw FailedPrecondition(fmt::format("{}: job {}'s delay.json cannot be read", field, job));
   }
   const auto& f = s.fields();

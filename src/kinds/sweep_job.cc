@@ -39,6 +39,7 @@
 #include "adapter/spec_json.h"
 #include "adapter/struct_value.h"
 #include "core/errors.h"
+#include "core/read_file.h"
 #include "kinds/job_kinds.h"
 #include "kinds/sweep_points.h"
 
@@ -207,11 +208,9 @@ class SweepRun {
     for (const auto& [i, error] : ended) {
       Row& row = rows_[i];
       const std::string name = fmt::format("p{:04d}_summary.json", i);
-      std::ifstream in(context_.ResultPath(name), std::ios::binary);
-      if (in) {
-        std::stringstream json;
-        json << in.rdbuf();
-        row.scalars = SummaryScalarsFromJson(name, json.str());
+      const std::filesystem::path path = context_.ResultPath(name);
+      if (const auto json = path.empty() ? std::nullopt : ReadFileBytes(path)) {
+        row.scalars = SummaryScalarsFromJson(name, *json);
       } else if (!error) {
         continue;  // runs again
       }

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "core/errors.h"
+#include "core/read_file.h"
 
 namespace railstab {
 namespace {
@@ -190,12 +191,9 @@ TrackRows ParseTrackCsv(std::string_view text, std::string_view name, std::size_
 }
 
 TrackRows ReadTrackCsvFile(const std::filesystem::path& path, std::size_t max_rows) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidArgument(fmt::format("cannot read track file {}", path.string()));
-  std::stringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InvalidArgument(fmt::format("cannot read track file {}", path.string()));
-  return ParseTrackCsv(text.str(), fmt::format("track file {}", path.string()), max_rows);
+  const auto text = ReadFileBytes(path);
+  if (!text) throw InvalidArgument(fmt::format("cannot read track file {}", path.string()));
+  return ParseTrackCsv(*text, fmt::format("track file {}", path.string()), max_rows);
 }
 
 }  // namespace railstab
