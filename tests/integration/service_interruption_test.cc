@@ -17,10 +17,12 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// 40 generations of a 120 s case: several seconds a generation on 2 shared
-// cores, much longer than it takes to reach the kill.
+// 40 generations of a 1200 s case: about 0.3 s a generation on an idle core
+// with the batched kernels (12 s in all), far longer than the analysis
+// needs to reach its controlled phase (about 1 s). At 120 s the whole run
+// took 1.2 s and a Release build finished it before the kill.
 const std::string kOptimisation =
-    R"({"name": "long optimisation", "optimisation": {"case": {"duration": 120,
+    R"({"name": "long optimisation", "optimisation": {"case": {"duration": 1200,
         "track": {"harmonics": 500}}, "population": 24, "generations": 40, "seed": 5}})";
 // Passive grid first (fast, progress up to 0.05), then one ~400-state
 // eigenproblem per speed of the fine grid (progress 0.05 to 0.85).
