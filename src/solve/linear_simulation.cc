@@ -19,6 +19,14 @@ namespace {
 
 std::size_t WholeSamples(std::string_view field, double duration, double T) {
   const double n = duration / T;
+  // A count a run can hold and a double still counts exactly (2^53); the
+  // service's own limits (max_duration, max_samples) are far below it.
+  constexpr double kMaxSamples = 9007199254740992.0;
+  if (!(n < kMaxSamples)) {
+    throw InvalidArgument(fmt::format(
+        "{} ({} s) must be less than 2^53 samples of sample_time ({} s), got {:.6g} samples",
+        field, duration, T, n));
+  }
   const double nearest = std::round(n);
   if (std::abs(n - nearest) > 1e-9 * std::max(1.0, n)) {
     throw InvalidArgument(fmt::format(

@@ -156,6 +156,10 @@ TEST(SimulationTest, RejectsEachBadInputWithItsOwnMessage) {
                        "linear_simulation.duration must be > 0"));
   EXPECT_TRUE(contains(with([](auto& c) { c.sample_time = 0.003; }),
                        "must be a whole number of sample_time"));
+  // A duration no run can hold (found by the job-spec fuzzer): refused, not
+  // converted to a sample count out of range.
+  EXPECT_TRUE(contains(with([](auto& c) { c.duration = 4.4e92; }),
+                       "linear_simulation.duration (4.4e+92 s) must be less than 2^53 samples"));
   EXPECT_TRUE(contains(with([](auto& c) { c.settle_time = 9; }),
                        "linear_simulation.settle_time must be < duration"));
   EXPECT_TRUE(contains(with([](auto& c) {
