@@ -79,6 +79,13 @@ class FolderContext final : public JobContext {
   RunControl control_;
 };
 
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
 const v1::JobSpec kSweep = ParseJobSpecJson(R"({"name": "checkpointed sweep", "sweep": {
     "base": {"linear_simulation": {"duration": 0.2, "track": {"harmonics": 50}}},
     "grid": [{"field": "linear_simulation.speed", "values": [40, 55, 70, 85]}]}})");
@@ -153,22 +160,14 @@ TEST_F(SweepCheckpoint, AFailedPointStaysItsRowAndAPointWithoutItsSummaryRunsAga
   EXPECT_EQ(files.at("p0000_summary.json"), reference.at("p0000_summary.json"));
   EXPECT_EQ(files.at("p0002_summary.json"), reference.at("p0002_summary.json"));
   EXPECT_FALSE(files.count("p0001_summary.json"));
-  std::stringstream csv(files.at("sweep.csv"));
-  std::string header, row0, row1, row2;
-  std::getline(csv, header);
-  std::getline(csv, row0);
-  std::getline(csv, row1);
-  std::getline(csv, row2);
-  std::stringstream ref_csv(reference.at("sweep.csv"));
-  std::string ref_header, ref_row0, ref_row1, ref_row2;
-  std::getline(ref_csv, ref_header);
-  std::getline(ref_csv, ref_row0);
-  std::getline(ref_csv, ref_row1);
-  std::getline(ref_csv, ref_row2);
-  EXPECT_EQ(header, ref_header);
-  EXPECT_EQ(row0, ref_row0);  // its scalars read back from its summary file
-  EXPECT_EQ(row2, ref_row2);
-  EXPECT_EQ(row1.rfind("1,55,failed: the vehicle derailed", 0), 0u) << row1;
+  const auto rows = Lines(files.at("sweep.csv"));
+  const auto reference_rows = Lines(reference.at("sweep.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  ASSERT_EQ(reference_rows.size(), 5u);
+  EXPECT_EQ(rows[0], reference_rows[0]);  // the header
+  EXPECT_EQ(rows[1], reference_rows[1]);  // point 0: its scalars read back from its summary file
+  EXPECT_EQ(rows[3], reference_rows[3]);  // point 2, run again
+  EXPECT_EQ(rows[2].rfind("1,55,failed: the vehicle derailed", 0), 0u) << rows[2];
 }
 
 TEST_F(SweepCheckpoint, WithAFanOutOnlyThePointsNotEndedAreSent) {
