@@ -407,32 +407,32 @@ class FannedOutSweep {
   void Start(std::size_t index, int attempt) {
     const std::uint64_t key = next_key_++;
     PointAttemptEvents events;
-    events.on_start = [this, key](const std::string& worker) {
+    // Every report of this attempt is an Event with its key, queued for the
+    // job's thread.
+    auto event = [key](Event::Type type) {
       Event e;
       e.key = key;
-      e.type = Event::Type::kStart;
+      e.type = type;
+      return e;
+    };
+    events.on_start = [this, event](const std::string& worker) {
+      Event e = event(Event::Type::kStart);
       e.text = worker;
       Push(std::move(e));
     };
-    events.on_progress = [this, key](double fraction) {
-      Event e;
-      e.key = key;
-      e.type = Event::Type::kProgress;
+    events.on_progress = [this, event](double fraction) {
+      Event e = event(Event::Type::kProgress);
       e.fraction = fraction;
       Push(std::move(e));
     };
-    events.on_log = [this, key](const std::string& level, const std::string& text) {
-      Event e;
-      e.key = key;
-      e.type = Event::Type::kLog;
+    events.on_log = [this, event](const std::string& level, const std::string& text) {
+      Event e = event(Event::Type::kLog);
       e.level = level;
       e.text = text;
       Push(std::move(e));
     };
-    events.on_end = [this, key](PointAttemptResult result) {
-      Event e;
-      e.key = key;
-      e.type = Event::Type::kEnd;
+    events.on_end = [this, event](PointAttemptResult result) {
+      Event e = event(Event::Type::kEnd);
       e.result = std::move(result);
       Push(std::move(e));
     };
