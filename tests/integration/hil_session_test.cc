@@ -460,10 +460,17 @@ TEST_F(HilSessionTest, LossyLinkCompletesAndCountersEqualTheEmulatorsInjections)
                     "bogie-rig-slack");
   StartServer(emulator.port());
   std::string id, message;
-  // The emulator is not a real-time process: on this shared machine it can
-  // be descheduled for more than bogie-rig-1's 20-cycle adapter watchdog
-  // (seen once in six runs), which is not what this test is about.
-  ASSERT_EQ(Run(Session("bogie-rig-slack", 8, R"(, "watchdog": {"meas_timeout_cycles": 50, "max_meas_age": 50})"),
+  // Neither the emulator nor the server is a real-time process on a shared
+  // machine. The emulator can be descheduled for more than bogie-rig-1's
+  // 20-cycle adapter watchdog (seen once in six runs); the server's loop can
+  // wake tens of milliseconds late and then find MEAS older than a 50-cycle
+  // max_meas_age in its socket (8 late ones, once in CI). Neither is what
+  // this test is about, so the age bound is that of the overrun rule (200
+  // periods): a wake late enough to make a MEAS late faults the session
+  // instead, and rx_late == 0 checks that the injected jitter, duplicates
+  // and reorders never make one. (The MEAS timeout stays the rig's 50: a job
+  // may only tighten it.)
+  ASSERT_EQ(Run(Session("bogie-rig-slack", 8, R"(, "watchdog": {"meas_timeout_cycles": 50, "max_meas_age": 200})"),
                 &id, &message),
             v1::SUCCEEDED)
       << message;
