@@ -33,8 +33,10 @@ std::string Errno(const char* what, int error) { return fmt::format("{}: {}", wh
 // Touches a stack region so that page faults happen now, not in the loop.
 __attribute__((noinline)) void PrefaultStack() {
   constexpr std::size_t kBytes = 256 * 1024;
-  volatile unsigned char stack[kBytes];
+  unsigned char stack[kBytes];
   for (std::size_t i = 0; i < kBytes; i += 4096) stack[i] = 0;
+  // The array escapes into an empty asm that may read memory, so the stores stay.
+  asm volatile("" : : "r"(stack) : "memory");
 }
 
 int LastCpu(const cpu_set_t& set) {
