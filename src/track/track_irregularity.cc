@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <random>
 #include <string>
 
 #include <fmt/format.h>
+#include <unsupported/Eigen/FFT>
 
 #include "core/errors.h"
 #include "core/validate.h"
@@ -211,6 +213,60 @@ std::vector<double> SpectralIrregularity::Sample(double s0, double ds, std::size
   // One multiplication at the end, as in Value(), so that the scale acts
   // on the signal exactly.
   for (double& y : out) y *= config_.amplitude_scale;
+  return out;
+}
+
+// Bluestein's form of the chirp-z transform. With omega_i = omega_0 + i dw,
+// s_j = s0 + j ds and theta = dw ds, the signal is
+//   y_j = Re[exp(i omega_0 j ds) X_j],  X_j = sum_i A_i exp(i theta i j),
+//   A_i = a_i exp(i (omega_i s0 + phi_i)),
+// and i j = (i^2 + j^2 - (j - i)^2) / 2 turns X into a convolution with the
+// chirp c_k = exp(i theta k^2 / 2): X_j = c_j sum_i (A_i c_i) conj(c_(j-i)),
+// done by FFTs of a power-of-two length >= n + m - 1 (no wrap-around).
+// Errors: the FFTs' rounding (~1e-16 log2(N) of sum a_i), the phases
+// (reduced exactly from k^2, itself exact below 2^53) and the bin centres'
+// own rounding against omega_0 + i dw (~1e-16 omega j ds).
+std::vector<double> SpectralIrregularity::FastSample(double s0, double ds, std::size_t n) const {
+  const std::size_t m = omega_.size();
+  // Below this many terms the direct recurrence is as fast; beyond 2^26
+  // points k^2 would lose exactness.
+  constexpr std::size_t kMinTerms = 1u << 18;
+  constexpr std::size_t kMaxPoints = std::size_t{1} << 26;
+  if (m < 2 || n < 2 || n > kMaxPoints || n * m < kMinTerms || !std::isfinite(ds)) {
+    return Sample(s0, ds, n);
+  }
+  const double dw = (omega_[m - 1] - omega_[0]) / static_cast<double>(m - 1);
+  const double half_theta = 0.5 * dw * ds;
+  std::size_t size = 1;
+  while (size < n + m - 1) size <<= 1;
+  auto chirp = [&](std::size_t k) {
+    const double kk = static_cast<double>(k) * static_cast<double>(k);
+    const SinCos c = PortableSinCos(ReducedPhase(half_theta, kk, 0.0));
+    return std::complex<double>(c.cos, c.sin);
+  };
+  std::vector<std::complex<double>> u(size), v(size);
+  for (std::size_t i = 0; i < m; ++i) {
+    const SinCos a = PortableSinCos(ReducedPhase(omega_[i], s0, phase_[i]));
+    u[i] = amplitude_[i] * std::complex<double>(a.cos, a.sin) * chirp(i);
+  }
+  std::vector<std::complex<double>> c(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    c[k] = chirp(k);
+    v[k] = std::conj(c[k]);
+  }
+  for (std::size_t k = 1; k < m; ++k) v[size - k] = std::conj(k < n ? c[k] : chirp(k));
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> uf, vf, x;
+  fft.fwd(uf, u);
+  fft.fwd(vf, v);
+  for (std::size_t k = 0; k < size; ++k) uf[k] *= vf[k];
+  fft.inv(x, uf);  // scaled by 1/size
+  std::vector<double> out(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const SinCos o = PortableSinCos(ReducedPhase(omega_[0], static_cast<double>(j) * ds, 0.0));
+    const std::complex<double> xj = c[j] * x[j];
+    out[j] = config_.amplitude_scale * (o.cos * xj.real() - o.sin * xj.imag());
+  }
   return out;
 }
 

@@ -75,6 +75,13 @@ class TrackIrregularity {
   double Alignment(double s) const { return Value(s); }
   // Value() at s0 + i * ds for i = 0..n-1; same values, faster.
   virtual std::vector<double> Sample(double s0, double ds, std::size_t n) const;
+  // Sample() up to rounding, by the fastest method there is for this channel
+  // (for a spectral one on a long grid, a chirp-z transform: about 1e-13 of
+  // the signal's amplitude sum from Sample(), not bit for bit). The default is
+  // Sample() itself.
+  virtual std::vector<double> FastSample(double s0, double ds, std::size_t n) const {
+    return Sample(s0, ds, n);
+  }
 };
 
 struct SpectralIrregularityConfig {
@@ -97,6 +104,11 @@ class SpectralIrregularity final : public TrackIrregularity {
   explicit SpectralIrregularity(const SpectralIrregularityConfig& config);
   double Value(double s) const override;
   std::vector<double> Sample(double s0, double ds, std::size_t n) const override;
+  // The harmonics lie on an equal-width frequency grid, so on an equal-step
+  // distance grid the sum over them is a chirp-z transform: three FFTs of
+  // about n + harmonics points instead of n x harmonics rotations. Short
+  // grids fall back to Sample().
+  std::vector<double> FastSample(double s0, double ds, std::size_t n) const override;
 
   // Variance of the synthesised process, sum of a_i^2 / 2 (m^2); equals
   // amplitude_scale^2 times the channel's GermanVariance over the band.

@@ -18,7 +18,7 @@ VehicleTrack::VehicleTrack(const TrackIrregularity* alignment, const TrackIrregu
 VehicleTrack::Channel VehicleTrack::SampleChannel(const TrackIrregularity& source, double s0,
                                                   std::size_t n, double scale) {
   Channel c;
-  c.value = source.Sample(s0, kStep, n);
+  c.value = source.FastSample(s0, kStep, n);
   for (double& v : c.value) v *= scale;
   CentralSlopes(c);
   return c;

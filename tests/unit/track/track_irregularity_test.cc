@@ -248,6 +248,42 @@ TEST(SpectralIrregularityTest, SampleEqualsAlignmentPointwise) {
   EXPECT_TRUE(track.Sample(0.0, 1.0, 0).empty());
 }
 
+// The chirp-z sampling the vehicle's fine track grid uses: the sum over the
+// harmonics reorganised into FFTs, so it can only agree with the direct sums
+// to rounding. Against Sample() everywhere and the pointwise Value() (both
+// checked against libm's cos above) on grids of the vehicle's size, near and
+// far from the origin, with a scale, backwards, and with few harmonics.
+TEST(SpectralIrregularityTest, FastSampleEqualsTheDirectSumsToRounding) {
+  struct Case {
+    int harmonics;
+    double s0, ds, scale;
+    std::size_t n;
+  };
+  const Case cases[] = {{2000, -5.0, 0.025, 1.0, 36'400}, {2000, 1e4, 0.025, 1.0, 20'000},
+                        {2000, 3.0, -0.1, 2.5, 9'001},    {3, -1.0, 0.01, 1.0, 200'000},
+                        {4000, 0.0, 0.3, 1.0, 70'000}};
+  for (const Case& k : cases) {
+    SpectralIrregularityConfig c;
+    c.harmonics = k.harmonics;
+    c.amplitude_scale = k.scale;
+    const SpectralIrregularity track(c);
+    const double sd = std::sqrt(track.TheoreticalVariance());
+    const std::vector<double> fast = track.FastSample(k.s0, k.ds, k.n);
+    const std::vector<double> direct = track.Sample(k.s0, k.ds, k.n);
+    ASSERT_EQ(fast.size(), k.n);
+    double worst = 0;
+    for (std::size_t i = 0; i < k.n; ++i) worst = std::max(worst, std::abs(fast[i] - direct[i]));
+    EXPECT_LT(worst, 1e-11 * sd) << k.harmonics << " harmonics from s0 = " << k.s0;
+    for (std::size_t i = 0; i < k.n; i += 997) {
+      const double s = k.s0 + static_cast<double>(i) * k.ds;
+      ASSERT_NEAR(fast[i], track.Alignment(s), 1e-11 * sd) << "s = " << s;
+    }
+  }
+  // A short grid is Sample() itself.
+  const SpectralIrregularity track{SpectralIrregularityConfig{}};
+  EXPECT_EQ(track.FastSample(2.0, 0.5, 50), track.Sample(2.0, 0.5, 50));
+}
+
 TEST(SpectralIrregularityTest, AmplitudeScaleScalesSignalExactly) {
   SpectralIrregularityConfig c;
   const SpectralIrregularity unit(c);
