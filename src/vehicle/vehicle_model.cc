@@ -31,11 +31,9 @@ inline Vec3 PointDisplacement(const double* pose, const Vec3& p) {
   return Vec3(0, pose[0], pose[1]) + Rotate(pose, p);
 }
 
-// The rail pair's rotation by the cross-level angle (about x).
-inline Vec3 RollAboutX(double angle, double y, double z) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  return {0, c * y - s * z, s * y + c * z};
-}
+// The rail pair's rotation by the cross-level angle (about x), given its
+// cos c and sin s.
+inline Vec3 RollAboutX(double c, double s, double y, double z) { return {0, c * y - s * z, s * y + c * z}; }
 
 const char* BodyName(int b) {
   static const char* names[] = {"carbody", "frame1", "frame2", "wheelset1", "wheelset2", "wheelset3", "wheelset4"};
@@ -502,29 +500,33 @@ VehicleFault VehicleModel::Derivative(double t, const double* x, const std::arra
   // where the flange presses into the rail (docs/contact.md, "Two-point
   // contact").
   const double ct = config_.contact.track_rate == CreepTrackRate::kLinearModel ? 1.0 : 0.0;
+  // A contact point placed in the track frame, with the sine and cosine of
+  // its contact angle (each computed once per right-hand side).
   struct Point {
     const contact::WheelContact* wheel = nullptr;
     Vec3 rho, normal, tangent;
+    double sin_angle = 0, cos_angle = 1;
   };
-  auto place = [&](const contact::WheelContact& wh, int s, double phi_t) {
+  auto place = [&](const contact::WheelContact& wh, int s, double cos_t, double sin_t) {
     const double sd = std::sin(wh.angle), cd = std::cos(wh.angle);
     const double sign = s == 0 ? 1.0 : -1.0;  // the normal tilts toward the track centre
-    return Point{&wh, RollAboutX(phi_t, wh.lateral, -wh.radius), RollAboutX(phi_t, -sign * sd, cd),
-                 RollAboutX(phi_t, cd, sign * sd)};
+    return Point{&wh, RollAboutX(cos_t, sin_t, wh.lateral, -wh.radius), RollAboutX(cos_t, sin_t, -sign * sd, cd),
+                 RollAboutX(cos_t, sin_t, cd, sign * sd), sd, cd};
   };
   for (int w = 0; w < nw; ++w) {
     const int b = 3 + w;
     const WheelsetContact& c = wc[w];
-    const double phi_t = c.track.roll;
-    const Point tread[2] = {place(c.state.left, 0, phi_t), place(c.state.right, 1, phi_t)};
-    const Point flange[2] = {place(c.state.left_flange, 0, phi_t), place(c.state.right_flange, 1, phi_t)};
+    const double cos_t = std::cos(c.track.roll), sin_t = std::sin(c.track.roll);
+    const Point tread[2] = {place(c.state.left, 0, cos_t, sin_t), place(c.state.right, 1, cos_t, sin_t)};
+    const Point flange[2] = {place(c.state.left_flange, 0, cos_t, sin_t),
+                             place(c.state.right_flange, 1, cos_t, sin_t)};
     double flange_load[2] = {0, 0};
     if (!cone_) {
       const double gaps[2] = {c.state.left_flange_gap, c.state.right_flange_gap};
       for (int s = 0; s < 2; ++s) {
         // The normal approach of the flange is its vertical overlap seen
         // along its normal.
-        if (gaps[s] < 0) flange_load[s] = p.flange_stiffness * (-gaps[s]) * std::cos(flange[s].wheel->angle);
+        if (gaps[s] < 0) flange_load[s] = p.flange_stiffness * (-gaps[s]) * flange[s].cos_angle;
       }
     }
     // Quasi-static vertical and roll balance of the wheelset: the tread
@@ -551,7 +553,7 @@ VehicleFault VehicleModel::Derivative(double t, const double* x, const std::arra
       cr.longitudinal = slip.x() / v;
       cr.lateral = slip.dot(pt.tangent) / v;
       const double sign = s == 0 ? -1.0 : 1.0;
-      cr.spin = sign * std::sin(wh.angle) / p.wheel_radius + rate[b][4] * std::cos(wh.angle) / v;
+      cr.spin = sign * pt.sin_angle / p.wheel_radius + rate[b][4] * pt.cos_angle / v;
       contact::CreepForces tf;
       if (cone_) {
         tf.longitudinal = -f0_.f11 * cr.longitudinal;

@@ -217,6 +217,13 @@ class Recorder {
     }
   }
 
+  // Room for `rows` records in every column, so that recording never moves them.
+  void Reserve(std::size_t rows) {
+    for (auto* table : {&series_, &contact_}) {
+      for (auto& column : table->values) column.reserve(rows);
+    }
+  }
+
   TimeSeries& series() { return series_; }
   TimeSeries& contact() { return contact_; }
 
@@ -331,6 +338,7 @@ VehicleSimulationResult RunVehicleSimulation(const VehicleSimulationConfig& conf
   }
   VehicleSampledPlant plant(model, integrator, T, split);
   Recorder recorder(model, config);
+  recorder.Reserve(steps + 1);
   VehicleOutputs outputs;
   Eigen::VectorXd scratch(model.states());
   VehicleSimulationResult result;
