@@ -30,6 +30,12 @@ bool OnRtThread() {
 }
 }  // namespace
 
+// The replaced global operators below pair malloc with free. GCC 12 still
+// warns (-Wmismatched-new-delete) where it inlines one of them into a
+// new-expression's cleanup, a false positive for a replacement that is
+// consistent by construction.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t n) {
   if (OnRtThread()) g_rt_allocations.fetch_add(1);
   if (void* p = std::malloc(n ? n : 1)) return p;
