@@ -127,7 +127,6 @@ VehicleSimulationConfig ValidatedVehicleSimulation(std::string_view prefix, cons
       default: throw InvalidArgument(fmt::format("{}: unknown channel {}", Field(prefix, "track.channels"), c));
     }
   }
-  if (config.channels.empty()) config.channels.push_back(TrackChannel::kAlignment);
   if (s.has_controller()) {
     config.controller = ConvertVehicleController(Field(prefix, "controller"), s.controller());
     if (s.controller().has_sample_time() && std::abs(s.controller().sample_time() - config.output_sample_time) > 1e-12) {

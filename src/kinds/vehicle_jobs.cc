@@ -1,7 +1,10 @@
 // The two vehicle job kinds: a time-domain simulation (built-in or remote
 // controller) and an analysis.
+#include <cctype>
 #include <cmath>
 #include <ostream>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -36,6 +39,16 @@ double RemoteTimeout(const v1::VehicleSimulation& s) {
 
 // What a co-simulation peer is told before the first step: the channels in
 // the order of the exchange, and the loop's timing.
+// "ALIGNMENT,CROSS_LEVEL": the channels as a spec names them.
+std::string TrackChannelList(const std::vector<TrackChannel>& channels) {
+  std::string out;
+  for (TrackChannel c : channels) {
+    if (!out.empty()) out += ',';
+    for (const char* p = TrackChannelName(c); *p; ++p) out += static_cast<char>(std::toupper(*p));
+  }
+  return out;
+}
+
 v1::CosimLayout Layout(const VehicleSimulationConfig& config) {
   v1::CosimLayout layout;
   const int bogies = config.model.dof == VehicleDof::kBogie6 ? 1 : 2;
@@ -115,6 +128,7 @@ class VehicleSimulationJob final : public JobKind {
       fields[key] = StructNumber(value);
     }
     fields["stable"].set_bool_value(result.stable);
+    fields["track_channels"].set_string_value(TrackChannelList(EffectiveTrackChannels(config)));
     fields["wall_time_s"] = StructNumber(result.wall_time_s);
     if (!result.failure.empty()) fields["failure"].set_string_value(result.failure);
     context.SetSummary(summary);

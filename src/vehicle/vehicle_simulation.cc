@@ -264,11 +264,24 @@ void VehicleSimulationConfig::Validate() const {
           integrator.fixed_step, output_sample_time));
     }
   }
-  for (TrackChannel c : channels) {
+  for (TrackChannel c : EffectiveTrackChannels(*this)) {
     if (c == TrackChannel::kVertical && model.dof != VehicleDof::kFull) {
       throw InvalidArgument("track.channels: VERTICAL needs dof FULL (LATERAL has no vertical motion)");
     }
   }
+}
+
+std::vector<TrackChannel> DefaultTrackChannels(VehicleDof dof) {
+  switch (dof) {
+    case VehicleDof::kBogie6: return {TrackChannel::kAlignment};
+    case VehicleDof::kFull: return {TrackChannel::kAlignment, TrackChannel::kCrossLevel, TrackChannel::kVertical};
+    case VehicleDof::kLateral: break;
+  }
+  return {TrackChannel::kAlignment, TrackChannel::kCrossLevel};
+}
+
+std::vector<TrackChannel> EffectiveTrackChannels(const VehicleSimulationConfig& config) {
+  return config.channels.empty() ? DefaultTrackChannels(config.model.dof) : config.channels;
 }
 
 std::shared_ptr<const VehicleTrack> BuildVehicleTrack(const VehicleSimulationConfig& config,
@@ -282,7 +295,7 @@ std::shared_ptr<const VehicleTrack> BuildVehicleTrack(const VehicleSimulationCon
   // Each channel asked for, from the one TrackConfig; the spectral channels
   // draw their phases from seed + ChannelSeedOffset (track_irregularity.h).
   std::shared_ptr<const TrackIrregularity> channel[3];
-  for (TrackChannel c : config.channels) {
+  for (TrackChannel c : EffectiveTrackChannels(config)) {
     const int index = static_cast<int>(c);
     if (index < 0 || index > 2) throw InvalidArgument(fmt::format("track.channels: unknown channel {}", index));
     auto& built = channel[index];

@@ -30,7 +30,8 @@ struct VehicleSimulationConfig {
   double output_sample_time = 1e-3; // s: the loop's step and the records' interval
   double settle_time = 1;           // s: statistics from here
   TrackConfig track;                // source of every channel (spectrum or table)
-  std::vector<TrackChannel> channels{TrackChannel::kAlignment};
+  // The channels the vehicle runs on; empty = DefaultTrackChannels(model.dof).
+  std::vector<TrackChannel> channels;
   std::optional<ControllerConfig> controller;  // absent: passive
   IntegratorSettings integrator;
   bool gravity_in_ride_index = true;  // the floor accelerometer sees g phi_c
@@ -86,6 +87,13 @@ struct VehicleSimulationResult {
 // false. Throws InvalidArgument for a configuration that cannot run.
 VehicleSimulationResult RunVehicleSimulation(const VehicleSimulationConfig& config, const RunControl& control,
                                              const RemoteController* remote = nullptr);
+
+// The channels a run takes when its spec names none (docs/vehicle.md,
+// "Track"): alignment and cross-level, plus the vertical in FULL; BOGIE6, the
+// linear model's validation mode, takes the linear model's alignment only.
+std::vector<TrackChannel> DefaultTrackChannels(VehicleDof dof);
+// config.channels, or the default for its dof when it is empty.
+std::vector<TrackChannel> EffectiveTrackChannels(const VehicleSimulationConfig& config);
 
 // The track a configuration runs on (every channel it asks for), covering
 // every wheelset over the run.

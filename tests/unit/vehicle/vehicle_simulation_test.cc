@@ -64,6 +64,43 @@ TEST(VehicleSimulationTest, AStraightTrackLeavesTheVehicleAtRest) {
   EXPECT_LT(r.summary.at("rms_bogie_lateral_displacement"), 1e-9);
 }
 
+// A spec that names no channel runs on alignment and cross-level (plus the
+// vertical in FULL; BOGIE6 keeps the linear model's alignment alone): the
+// track's roll is the cross-level spectrum (phases seed + 2) over the rail
+// base, its alignment the alignment spectrum, read back at 25 mm nodes by a
+// cubic Hermite (so to ~1e-6 of the signal between nodes).
+TEST(VehicleSimulationTest, ASpecWithoutChannelsRunsOnAlignmentAndCrossLevel) {
+  using C = TrackChannel;
+  EXPECT_EQ(DefaultTrackChannels(VehicleDof::kLateral), (std::vector<C>{C::kAlignment, C::kCrossLevel}));
+  EXPECT_EQ(DefaultTrackChannels(VehicleDof::kFull), (std::vector<C>{C::kAlignment, C::kCrossLevel, C::kVertical}));
+  EXPECT_EQ(DefaultTrackChannels(VehicleDof::kBogie6), std::vector<C>{C::kAlignment});
+
+  VehicleSimulationConfig c = Cone(VehicleIntegratorKind::kCvode);
+  ASSERT_TRUE(c.channels.empty());
+  const VehicleModel model(c.model, c.speed);
+  const auto track = BuildVehicleTrack(c, model);
+  const auto alignment = c.track.Build("track", C::kAlignment);
+  const auto cross_level = c.track.Build("track", C::kCrossLevel);
+  double roll_sd = 0, alignment_sd = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double s = 0.1 * i;
+    roll_sd += std::pow(cross_level->Value(s) / kRailBase, 2);
+    alignment_sd += std::pow(alignment->Value(s), 2);
+  }
+  roll_sd = std::sqrt(roll_sd / 2000);
+  alignment_sd = std::sqrt(alignment_sd / 2000);
+  ASSERT_GT(roll_sd, 0);
+  for (double s : {0.0, 3.21, 57.77, 123.4}) {
+    const TrackPoint p = track->At(s);
+    EXPECT_NEAR(p.roll, cross_level->Value(s) / kRailBase, 1e-5 * roll_sd) << "s = " << s;
+    EXPECT_NEAR(p.alignment, alignment->Value(s), 1e-5 * alignment_sd) << "s = " << s;
+    EXPECT_EQ(p.vertical, 0.0);
+  }
+  // Named channels are taken as they are.
+  c.channels = {C::kAlignment};
+  EXPECT_EQ(BuildVehicleTrack(c, model)->At(57.77).roll, 0.0);
+}
+
 v1::VehicleSimulation Spec(const char* json_like_field, double value) {
   v1::VehicleSimulation s;
   s.set_duration(2);
