@@ -13,15 +13,20 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-# Gains (kp, ki, kd; shared by the lateral and yaw channels). The first two
-# sets are the compromise points of this project's own study
-# (docs/paper-study.md, Table 1 at the paper's scale); the last is the
-# paper's printed Table 1.
+# Gains (kp, ki, kd), shared by the lateral and yaw channels, or a pair
+# (lateral, yaw) for separate gains. The first two sets are the compromise
+# points of this project's own study (docs/paper-study.md, Table 1 at the
+# paper's scale); the third is the paper's printed Table 1; the last is the
+# study's design with a 5 % minimum damping ratio and separate gains
+# (docs/paper-study.md, "With a stability margin and over several track
+# seeds").
 CASES = [
     ("passive", "passive", None),
     ("tau0_gains", "gains optimised without delay, run with 30 ms", (200.000, 97.913, 200.000)),
     ("tau30_gains", "gains optimised with 30 ms, run with 30 ms", (0.000, 0.005, 100.249)),
     ("paper_gains", "the paper's Table 1 gains, run with 30 ms", (188.627, 42.933, 0.730)),
+    ("margin_gains", "optimised with 30 ms, 5 % damping margin, separate gains",
+     ((72.678, 0.0237, 54.873), (0.007, 0.0404, 200.000))),
 ]
 
 # The paper's Table 3 (co-simulation): passive, tau = 0 gains, tau = 30 ms gains.
@@ -40,9 +45,13 @@ def spec(name, gains):
     s = {"name": f"paper co-simulation: {name}",
          "vehicle_simulation": {"preset": "cheng_full", "speed": 100.0, "duration": 9.0, "settle_time": 1.0}}
     if gains:
-        kp, ki, kd = gains
-        s["vehicle_simulation"]["controller"] = {
-            "lateral": {"kp": kp, "ki": ki, "kd": kd}, "delay": 0.03}
+        pid = lambda g: {"kp": g[0], "ki": g[1], "kd": g[2]}  # noqa: E731
+        if isinstance(gains[0], tuple):
+            c = {"shared_gains": False, "lateral": pid(gains[0]), "yaw": pid(gains[1])}
+        else:
+            c = {"lateral": pid(gains)}
+        c["delay"] = 0.03
+        s["vehicle_simulation"]["controller"] = c
     return s
 
 
@@ -83,8 +92,8 @@ def main():
 
     # Table 3 beside the paper.
     lines = ["| index | paper passive | ours passive | paper τ=0 gains | ours τ=0 gains | paper τ=30 ms gains "
-             "| ours τ=30 ms gains | ours, paper's gains | ordering 3 < 2 < 1 (ours) |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| ours τ=30 ms gains | ours, paper's gains | ours, 5 % margin | ordering 3 < 2 < 1 (ours) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     agree = 0
     for key, (label, p1, p2, p3) in PAPER.items():
         o = [value(n, key) for n, _, _ in CASES]
@@ -92,7 +101,7 @@ def main():
         agree += ordered
         fmt = (lambda v: "—" if v is None else (f"{v:.4f}" if abs(v) < 0.1 else f"{v:.2f}"))
         lines.append(f"| {label} | {p1} | {fmt(o[0])} | {p2} | {fmt(o[1])} | {p3} | {fmt(o[2])} | {fmt(o[3])} | "
-                     f"{'yes' if ordered else 'no'} |")
+                     f"{fmt(o[4])} | {'yes' if ordered else 'no'} |")
     table = "\n".join(lines)
 
     # Figure 10 style: frame lateral acceleration and actuator force spectra.
