@@ -25,15 +25,18 @@ PAPER_RIDE = {"passive": 2.16, "tau0_gains": 1.96, "tau30_gains": 1.81}
 
 EMULATOR_COMMON = ["--channels", "2", "--delay-cmd", "0.010", "--delay-meas", "0.010", "--jitter", "0.0005",
                    "--noise-N", "5"]
+# The adapter watchdog is 100 cycles, not the default 20: this shared VM
+# stalls a process for up to ~35 ms now and then (lateness_us_max), which
+# trips a 20 ms watchdog without any fault of the loop (docs/paper-hil.md).
 RIGS = {"rigs": [
     {"id": "paper-inertial", "kind": "EMULATOR",
      "emulator_args": EMULATOR_COMMON + ["--actuator", "inertial", "--inner", "direct", "--h", "10"],
      "limits": {"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025},
-     "watchdog": {"meas_timeout_cycles": 50}},
+     "watchdog": {"meas_timeout_cycles": 50, "adapter_watchdog_cycles": 100}},
     {"id": "paper-ideal", "kind": "EMULATOR",
      "emulator_args": EMULATOR_COMMON + ["--actuator", "ideal"],
      "limits": {"force_max": 3000, "rate_max": 2e5, "stroke_trip": 0.025},
-     "watchdog": {"meas_timeout_cycles": 50}},
+     "watchdog": {"meas_timeout_cycles": 50, "adapter_watchdog_cycles": 100}},
 ]}
 RIG_TEXT = {"paper-inertial": "emulated inertial actuators (direct force feedback, h_f = 10, 25 mm stroke)",
             "paper-ideal": "emulated ideal actuators (F_t = F_c, the link's delay only)"}
