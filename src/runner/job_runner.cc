@@ -1,5 +1,7 @@
 #include "runner/job_runner.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <google/protobuf/util/json_util.h>
 #include <spdlog/spdlog.h>
@@ -340,7 +342,11 @@ std::size_t JobRunner::queued() const {
 
 std::size_t JobRunner::running() const {
   std::lock_guard lock(mutex_);
-  return running_.size();
+  // A worker that has published its job's end but not yet returned does not
+  // count: the figure agrees with the job states a client can already see.
+  return static_cast<std::size_t>(std::count_if(running_.begin(), running_.end(), [](const auto& entry) {
+    return entry.second->record().state() == v1::RUNNING;
+  }));
 }
 
 }  // namespace railstab::jobs
