@@ -6,7 +6,9 @@
 // requests by field and requires the token when auth is on.
 #include <limits>
 #include <regex>
+#include <string>
 
+#include <fmt/format.h>
 #include <grpcpp/create_channel.h>
 #include <gtest/gtest.h>
 
@@ -117,32 +119,46 @@ TEST(ServiceFanout, ThreeServersGiveTheSingleServerResult) {
   EXPECT_EQ(counts.resent, 0);
 }
 
+// The kill is meant to land while generation 2's batches are in flight on
+// both workers. A worker evaluates its batch in milliseconds, though, and the
+// Progress event reaches the test through the watch stream: on a loaded
+// machine the killed worker can already be idle, and the batches then go to
+// the other one without a failure (once in CI). Such an attempt did not test
+// the resend; it is void and is run again, at most 4 times. Every attempt
+// must still give the single server's result.
 TEST(ServiceFanout, WorkerKilledMidRunHasItsBatchesResent) {
   const RunResult& reference = Reference();
   ASSERT_EQ(reference.state, v1::SUCCEEDED);
-  ServerProcess w1(MakeTempDir("fanout-kill-w1")), w2(MakeTempDir("fanout-kill-w2"));
-  ServerProcess coordinator(MakeTempDir("fanout-kill-coordinator"),
-                            {"--workers", "1", "--fanout", Target(w1, w2), "--fanout-batch", "16"});
-  auto connection = coordinator.Connect();
-  const v1::Job job = SubmitJson(connection, kSpec);
-  // The Progress event of generation 1 is committed as generation 2's
-  // batches go out: the kill lands while they are in flight on both workers.
-  std::vector<v1::JobEvent> events;
-  int progress = 0;
-  ASSERT_TRUE(WatchUntil(
-      connection, job.id(),
-      [&](const v1::JobEvent& e) { return e.has_progress() && ++progress == 2; }, 120s, &events));
-  w1.Kill();
-  const auto rest = CollectEvents(connection, job.id(), events.back().sequence() + 1);
-  events.insert(events.end(), rest.begin(), rest.end());
-  ExpectCompleteHistory(events, 1, v1::SUCCEEDED);
-  const RunResult fanned = Collect(connection, job.id(), events);
-  ExpectSameResult(fanned, reference);
-  const FanoutCounts counts = CountsFromLog(fanned.logs);
-  ASSERT_TRUE(counts.found) << "no fan-out line in the job's log";
-  EXPECT_GT(counts.resent, 0) << "the kill found no batch in flight on the killed worker";
-  EXPECT_GT(counts.remote, 0);
-  EXPECT_FALSE(w1.Running());
+  constexpr int kAttempts = 4;
+  int attempt = 0;
+  for (; attempt < kAttempts; ++attempt) {
+    const std::string tag = fmt::format("fanout-kill{}-", attempt);
+    ServerProcess w1(MakeTempDir(tag + "w1")), w2(MakeTempDir(tag + "w2"));
+    ServerProcess coordinator(MakeTempDir(tag + "coordinator"),
+                              {"--workers", "1", "--fanout", Target(w1, w2), "--fanout-batch", "16"});
+    auto connection = coordinator.Connect();
+    const v1::Job job = SubmitJson(connection, kSpec);
+    // The Progress event of generation 1 is committed as generation 2's
+    // batches go out.
+    std::vector<v1::JobEvent> events;
+    int progress = 0;
+    ASSERT_TRUE(WatchUntil(
+        connection, job.id(),
+        [&](const v1::JobEvent& e) { return e.has_progress() && ++progress == 2; }, 120s, &events));
+    w1.Kill();
+    const auto rest = CollectEvents(connection, job.id(), events.back().sequence() + 1);
+    events.insert(events.end(), rest.begin(), rest.end());
+    ExpectCompleteHistory(events, 1, v1::SUCCEEDED);
+    const RunResult fanned = Collect(connection, job.id(), events);
+    ExpectSameResult(fanned, reference);
+    const FanoutCounts counts = CountsFromLog(fanned.logs);
+    ASSERT_TRUE(counts.found) << "no fan-out line in the job's log";
+    EXPECT_GT(counts.remote, 0);
+    EXPECT_FALSE(w1.Running());
+    if (counts.resent > 0) break;
+  }
+  EXPECT_LT(attempt, kAttempts) << "in " << kAttempts << " attempts the kill never found a batch in flight "
+                                << "on the killed worker";
 }
 
 TEST(ServiceFanout, AllWorkersGoneEvaluatesLocallyWithTheSameResult) {
