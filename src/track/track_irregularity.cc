@@ -222,50 +222,54 @@ std::vector<double> SpectralIrregularity::Sample(double s0, double ds, std::size
 //   A_i = a_i exp(i (omega_i s0 + phi_i)),
 // and i j = (i^2 + j^2 - (j - i)^2) / 2 turns X into a convolution with the
 // chirp c_k = exp(i theta k^2 / 2): X_j = c_j sum_i (A_i c_i) conj(c_(j-i)),
-// done by FFTs of a power-of-two length >= n + m - 1 (no wrap-around).
+// done by FFTs of a power-of-two length N >= block + m - 1 (no wrap-around).
+// A long grid goes in blocks of `block` points, each from its own start
+// s0 + j0 ds: N stays about 4 m whatever n, and the chirp's transform and
+// the output factors are shared by every block.
 // Errors: the FFTs' rounding (~1e-16 log2(N) of sum a_i), the phases
 // (reduced exactly from k^2, itself exact below 2^53) and the bin centres'
 // own rounding against omega_0 + i dw (~1e-16 omega j ds).
 std::vector<double> SpectralIrregularity::FastSample(double s0, double ds, std::size_t n) const {
   const std::size_t m = omega_.size();
-  // Below this many terms the direct recurrence is as fast; beyond 2^26
-  // points k^2 would lose exactness.
+  // Below this many terms the direct recurrence is as fast.
   constexpr std::size_t kMinTerms = 1u << 18;
-  constexpr std::size_t kMaxPoints = std::size_t{1} << 26;
-  if (m < 2 || n < 2 || n > kMaxPoints || n * m < kMinTerms || !std::isfinite(ds)) {
-    return Sample(s0, ds, n);
-  }
+  if (m < 2 || n < 2 || n / m < 4 || n * m < kMinTerms || !std::isfinite(ds)) return Sample(s0, ds, n);
   const double dw = (omega_[m - 1] - omega_[0]) / static_cast<double>(m - 1);
   const double half_theta = 0.5 * dw * ds;
   std::size_t size = 1;
-  while (size < n + m - 1) size <<= 1;
+  while (size < 4 * m) size <<= 1;
+  const std::size_t block = std::min(size - (m - 1), n);
   auto chirp = [&](std::size_t k) {
     const double kk = static_cast<double>(k) * static_cast<double>(k);
     const SinCos c = PortableSinCos(ReducedPhase(half_theta, kk, 0.0));
     return std::complex<double>(c.cos, c.sin);
   };
-  std::vector<std::complex<double>> u(size), v(size);
-  for (std::size_t i = 0; i < m; ++i) {
-    const SinCos a = PortableSinCos(ReducedPhase(omega_[i], s0, phase_[i]));
-    u[i] = amplitude_[i] * std::complex<double>(a.cos, a.sin) * chirp(i);
+  // Per output point of a block: c_j and exp(i omega_0 j ds) combined.
+  std::vector<std::complex<double>> v(size), factor(block);
+  for (std::size_t k = 0; k < block; ++k) {
+    const std::complex<double> c = chirp(k);
+    v[k] = std::conj(c);
+    const SinCos o = PortableSinCos(ReducedPhase(omega_[0], static_cast<double>(k) * ds, 0.0));
+    factor[k] = c * std::complex<double>(o.cos, o.sin);
   }
-  std::vector<std::complex<double>> c(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    c[k] = chirp(k);
-    v[k] = std::conj(c[k]);
-  }
-  for (std::size_t k = 1; k < m; ++k) v[size - k] = std::conj(k < n ? c[k] : chirp(k));
+  for (std::size_t k = 1; k < m; ++k) v[size - k] = std::conj(chirp(k));
+  std::vector<std::complex<double>> c_in(m);
+  for (std::size_t i = 0; i < m; ++i) c_in[i] = chirp(i);
   Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> uf, vf, x;
-  fft.fwd(uf, u);
+  std::vector<std::complex<double>> vf, u(size), uf, x;
   fft.fwd(vf, v);
-  for (std::size_t k = 0; k < size; ++k) uf[k] *= vf[k];
-  fft.inv(x, uf);  // scaled by 1/size
   std::vector<double> out(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    const SinCos o = PortableSinCos(ReducedPhase(omega_[0], static_cast<double>(j) * ds, 0.0));
-    const std::complex<double> xj = c[j] * x[j];
-    out[j] = config_.amplitude_scale * (o.cos * xj.real() - o.sin * xj.imag());
+  for (std::size_t j0 = 0; j0 < n; j0 += block) {
+    const double start = s0 + static_cast<double>(j0) * ds;
+    for (std::size_t i = 0; i < m; ++i) {
+      const SinCos a = PortableSinCos(ReducedPhase(omega_[i], start, phase_[i]));
+      u[i] = amplitude_[i] * std::complex<double>(a.cos, a.sin) * c_in[i];
+    }
+    fft.fwd(uf, u);
+    for (std::size_t k = 0; k < size; ++k) uf[k] *= vf[k];
+    fft.inv(x, uf);  // scaled by 1/size
+    const std::size_t count = std::min(block, n - j0);
+    for (std::size_t j = 0; j < count; ++j) out[j0 + j] = config_.amplitude_scale * (factor[j] * x[j]).real();
   }
   return out;
 }
