@@ -518,15 +518,19 @@ VehicleFault VehicleModel::Derivative(double t, const double* x, const std::arra
     const WheelsetContact& c = wc[w];
     const double cos_t = std::cos(c.track.roll), sin_t = std::sin(c.track.roll);
     const Point tread[2] = {place(c.state.left, 0, cos_t, sin_t), place(c.state.right, 1, cos_t, sin_t)};
-    const Point flange[2] = {place(c.state.left_flange, 0, cos_t, sin_t),
-                             place(c.state.right_flange, 1, cos_t, sin_t)};
+    // A flange point is placed only where it presses into the rail; elsewhere
+    // it carries nothing.
+    Point flange[2];
     double flange_load[2] = {0, 0};
     if (!cone_) {
       const double gaps[2] = {c.state.left_flange_gap, c.state.right_flange_gap};
+      const contact::WheelContact* flanges[2] = {&c.state.left_flange, &c.state.right_flange};
       for (int s = 0; s < 2; ++s) {
+        if (!(gaps[s] < 0)) continue;
+        flange[s] = place(*flanges[s], s, cos_t, sin_t);
         // The normal approach of the flange is its vertical overlap seen
         // along its normal.
-        if (gaps[s] < 0) flange_load[s] = p.flange_stiffness * (-gaps[s]) * flange[s].cos_angle;
+        flange_load[s] = p.flange_stiffness * (-gaps[s]) * flange[s].cos_angle;
       }
     }
     // Quasi-static vertical and roll balance of the wheelset: the tread
@@ -534,6 +538,7 @@ VehicleFault VehicleModel::Derivative(double t, const double* x, const std::arra
     double vertical = -force[b].z();
     double roll = -(moment[b].x() + p.wheelset_spin_inertia * omega * rate[b][4]);
     for (int s = 0; s < 2; ++s) {
+      if (!(flange_load[s] > 0)) continue;
       vertical -= flange_load[s] * flange[s].normal.z();
       roll -= flange_load[s] * flange[s].rho.cross(flange[s].normal).x();
     }
