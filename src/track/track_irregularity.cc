@@ -252,9 +252,9 @@ std::vector<double> SpectralIrregularity::FastSample(double s0, double ds, std::
     const SinCos o = PortableSinCos(ReducedPhase(omega_[0], static_cast<double>(k) * ds, 0.0));
     factor[k] = c * std::complex<double>(o.cos, o.sin);
   }
-  for (std::size_t k = 1; k < m; ++k) v[size - k] = std::conj(chirp(k));
   std::vector<std::complex<double>> c_in(m);
   for (std::size_t i = 0; i < m; ++i) c_in[i] = chirp(i);
+  for (std::size_t k = 1; k < m; ++k) v[size - k] = std::conj(c_in[k]);
   Eigen::FFT<double> fft;
   std::vector<std::complex<double>> vf, u(size), uf, x;
   fft.fwd(vf, v);
