@@ -1,7 +1,5 @@
 #include "connection.h"
 
-#include <fstream>
-#include <sstream>
 
 #include <grpcpp/create_channel.h>
 #include <grpcpp/security/credentials.h>

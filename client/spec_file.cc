@@ -1,7 +1,5 @@
 #include "spec_file.h"
 
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 

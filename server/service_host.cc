@@ -1,7 +1,5 @@
 #include "service_host.h"
 
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>

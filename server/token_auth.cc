@@ -1,8 +1,6 @@
 #include "token_auth.h"
 
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 #include <fmt/format.h>

@@ -1,9 +1,7 @@
 #include "adapter/hil_conversion.h"
 
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include <fmt/format.h>

@@ -28,10 +28,9 @@
 #include <functional>
 #include <condition_variable>
 #include <deque>
-#include <fstream>
 #include <map>
 #include <mutex>
-#include <sstream>
+#include <ostream>
 
 #include <fmt/format.h>
 #include <google/protobuf/struct.pb.h>
