@@ -37,9 +37,8 @@ double RemoteTimeout(const v1::VehicleSimulation& s) {
   return s.remote_timeout();
 }
 
-// What a co-simulation peer is told before the first step: the channels in
-// the order of the exchange, and the loop's timing.
-// "ALIGNMENT,CROSS_LEVEL": the channels as a spec names them.
+// "ALIGNMENT,CROSS_LEVEL": the track channels as a spec names them (the
+// upper-case form of their column names).
 std::string TrackChannelList(const std::vector<TrackChannel>& channels) {
   std::string out;
   for (TrackChannel c : channels) {
@@ -49,6 +48,8 @@ std::string TrackChannelList(const std::vector<TrackChannel>& channels) {
   return out;
 }
 
+// What a co-simulation peer is told before the first step: the channels in
+// the order of the exchange, and the loop's timing.
 v1::CosimLayout Layout(const VehicleSimulationConfig& config) {
   v1::CosimLayout layout;
   const int bogies = config.model.dof == VehicleDof::kBogie6 ? 1 : 2;
